@@ -299,6 +299,131 @@ TEST_CASE("A uniform particle source changes the momentum balance by exactly tha
   CHECK(pd.driving_pressure_gradient() == Approx(G0 - S).epsilon(1e-6));
 }
 
+namespace {
+
+// Cross-section mean of the cell-centre u_z and of the interstitial u_z that the layer's two
+// z-face mass fluxes give, (F_- + F_+)/(2 ρ φg A).
+struct LayerVelocity {
+  double cell = 0.0, flux = 0.0;
+};
+LayerVelocity layer_velocity(const KEpsilonGrid& gas, int k) {
+  const auto& g = gas.grid();
+  const double A = g.spacing().x() * g.spacing().y();
+  LayerVelocity r;
+  for (int j = 0; j < g.ny(); ++j)
+    for (int i = 0; i < g.nx(); ++i) {
+      const std::size_t c = g.index(i, j, k);
+      const double phi = gas.phi_g()[static_cast<Eigen::Index>(c)];
+      r.cell += gas.velocity(c).z();
+      r.flux +=
+          0.5 * (gas.face_mass_flux(c, 5) - gas.face_mass_flux(c, 4)) / (gas.gas().rho * phi * A);
+    }
+  r.cell /= g.nx() * g.ny();
+  r.flux /= g.nx() * g.ny();
+  return r;
+}
+
+} // namespace
+
+// The defect the coupled riser found: a dense layer of particles resting on the distributor puts a
+// strong force into one layer of cells (f_sg,z = −237 N/m³ at 5 m/s). A Gauss pressure gradient
+// with linearly interpolated face pressures can only balance it spread ¼–½–¼ over three layers,
+// so the cell velocities left the face fluxes by O(f V/a_P): 3.96 m/s in the layer where
+// continuity and the fluxes give 5.0–5.4 m/s. With body-force-weighted face pressures the layer's
+// own pressure slope balances its force.
+TEST_CASE("A force concentrated in one layer of cells is balanced in that layer "
+          "(body-force-weighted face pressure)",
+          "[k_epsilon_grid]") {
+  const double f = -237.0; // N/m³, the riser's bed on the distributor
+  const double U = 5.0;
+  SECTION("uniform inviscid-like flow: symmetry sides, the pressure steps by f h in the layer") {
+    KEpsilonParams p;
+    p.turbulence = TurbulenceModel::laminar;
+    p.sides = SideBoundary::symmetry;
+    const StructuredGrid g(3, 3, 20, 0.3, 0.3, 2.0);
+    const double h = g.spacing().z();
+    for (const int layer : {0, 7, 19}) { // inlet cell, interior, outlet cell
+      for (const bool implicit : {false, true}) {
+        CAPTURE(layer, implicit);
+        KEpsilonGrid gas(g, Gas{}, p);
+        for (int j = 0; j < 3; ++j)
+          for (int i = 0; i < 3; ++i) {
+            const auto c = static_cast<Eigen::Index>(g.index(i, j, layer));
+            if (implicit) { // the same force as the drag of particles at rest: −β v_g
+              gas.f_sg_implicit()[c] = -f / U;
+            } else {
+              gas.f_sg_explicit()(2, c) = f;
+            }
+          }
+        REQUIRE(gas.solve_steady().converged);
+        constexpr double tol = 1e-6; // × U: 10 × the steady tolerance (it was 0.25 before)
+        for (int k = 0; k < g.nz(); ++k) {
+          CAPTURE(k);
+          const auto lv = layer_velocity(gas, k);
+          CHECK(std::abs(lv.cell - U) < tol * U);
+          CHECK(std::abs(lv.flux - U) < tol * U);
+        }
+        // the layer's pressure falls by |f| h, flat above and below it, half of the step below
+        // the layer's centre (below/above: the neighbouring layer, or the inlet/outlet face)
+        const auto pk = [&](int k) { return plane_average(gas, gas.p(), k); };
+        const double above = layer + 1 < g.nz() ? pk(layer + 1) : 0.0;
+        const double below = layer > 0 ? pk(layer - 1) : gas.pressure_drop();
+        CHECK(below - above == Approx(std::abs(f) * h).epsilon(1e-6));
+        CHECK(pk(layer) - above == Approx(0.5 * std::abs(f) * h).epsilon(1e-6));
+      }
+    }
+  }
+  SECTION("the paper's riser with walls and k–ε, the force in the bottom layer") {
+    const StructuredGrid g; // 5 × 5 × 30
+    KEpsilonGrid gas(g);
+    REQUIRE(gas.solve_steady().converged);
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i)
+        gas.f_sg_explicit()(2, static_cast<Eigen::Index>(g.index(i, j, 0))) = f;
+    for (int s = 0; s < 50; ++s) REQUIRE(gas.advance(0.01).converged);
+    constexpr double tol = 1e-4; // × U: the transient tolerance (the defect was 0.21)
+    for (int k = 0; k < g.nz(); ++k) {
+      CAPTURE(k);
+      const auto lv = layer_velocity(gas, k);
+      CHECK(std::abs(lv.cell - lv.flux) < tol * U);
+    }
+    // the whole force is carried by the pressure: the momentum balance closes
+    const auto mb = gas.axial_momentum_balance();
+    CHECK(mb.source == Approx(f * g.nx() * g.ny() * g.cell_volume()).epsilon(1e-12));
+    CHECK(std::abs(mb.sum()) < 1e-3 * std::abs(mb.source));
+  }
+}
+
+// A step in φg is a discontinuity no cell-centred scheme resolves: at one layer of φg = 0.92 the
+// cell velocity is 5.20 m/s where continuity gives U/φg = 5.43 (the face fluxes are exact). A
+// resolved φg profile converges: the cell-centre velocities approach the face-flux (continuity)
+// velocities at about second order in h.
+TEST_CASE("A smooth void-fraction profile: cell velocities converge to continuity's U/φg",
+          "[k_epsilon_grid]") {
+  const auto error = [](int nz) {
+    const StructuredGrid g(5, 5, nz, 0.5, 0.5, 3.0);
+    KEpsilonGrid gas(g);
+    for (std::size_t c = 0; c < g.cells(); ++c) {
+      const double z = g.centre(g.cell(c)).z();
+      gas.phi_g()[static_cast<Eigen::Index>(c)] =
+          1.0 - 0.08 * std::exp(-std::pow((z - 1.0) / 0.2, 2));
+    }
+    REQUIRE(gas.solve_steady().converged);
+    double e = 0.0;
+    for (int k = 0; k < nz; ++k) {
+      const auto lv = layer_velocity(gas, k);
+      e = std::max(e, std::abs(lv.cell - lv.flux));
+    }
+    return e / 5.0;
+  };
+  const double e30 = error(30), e60 = error(60), e120 = error(120);
+  CAPTURE(e30, e60, e120);
+  CHECK(e30 < 0.02);
+  const double order = std::log2(e60 / e120);
+  CHECK(order > 1.8);
+  CHECK(std::log2(e30 / e60) > 1.8);
+}
+
 TEST_CASE("Void fraction below one raises the interstitial velocity as continuity says",
           "[k_epsilon_grid]") {
   KEpsilonParams p;

@@ -47,8 +47,15 @@
 //
 // ---- Discretisation -----------------------------------------------------------------------------
 //   Collocated cell-centred finite volumes: first-order upwind convection, central diffusion
-//   (face φg and μeff arithmetic means), Gauss cell gradients; boundary pressure linearly
-//   extrapolated (p' = 0 at the outlet). The explicit part of the stress,
+//   (face φg and μeff arithmetic means), Gauss cell gradients. Face pressures are
+//   body-force-weighted (Fluent's scheme; Mencinger & Žun 2007, J. Comput. Phys. 221, 524): what
+//   is interpolated between centres, and extrapolated linearly to the boundaries (p' = 0 at the
+//   outlet), is p' minus the pressure that balances the particle force, so a force concentrated
+//   in one cell (a dense layer of particles) is balanced by that cell's own pressure slope
+//   instead of being spread over three cells with cell velocities that leave the face fluxes
+//   (face_pressure() has the formulas). A step in φg is still not resolved: at one layer of
+//   φg = 0.92 the cell velocity is 4 % below U/φg (the face fluxes are exact); a resolved φg
+//   profile converges at second order (tests). The explicit part of the stress,
 //   φg μeff (∇vᵀ − ⅔ δ ∇·v), is added as a deferred source on interior faces.
 //   Face mass fluxes by Rhie–Chow (1983) momentum interpolation with the under-relaxation
 //   correction of Majumdar (1988) and the time-step correction of Choi (1999): the converged
@@ -349,7 +356,7 @@ public:
     const int nx = grid_.nx(), ny = grid_.ny();
     double sum = 0.0;
     for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) sum += face_pressure(p_, grid_.index(i, j, 0), 4);
+      for (int i = 0; i < nx; ++i) sum += face_pressure(p_, grid_.index(i, j, 0), 4, true);
     return sum / (nx * ny);
   }
 
@@ -370,7 +377,7 @@ public:
     const Vec3& h = grid_.spacing();
     const double V = grid_.cell_volume();
     Eigen::Matrix3Xd gp(3, ix(n_));
-    pressure_gradient(p_, gp);
+    pressure_gradient(p_, gp, true);
     for (std::size_t c = 0; c < n_; ++c) {
       const auto i = ix(c);
       const double phiP = phi_[i], w = u_[2][i];
@@ -749,7 +756,7 @@ private:
         if (turbulent()) wall_functions();
         for (int c = 0; c < 3; ++c) u_prev_[c] = u_[c];
         velocity_gradients();
-        pressure_gradient(p_, gp_);
+        pressure_gradient(p_, gp_, true);
         double rmom = 0.0;
         for (int c = 0; c < 3; ++c) {
           const double r = solve_momentum(c);
@@ -881,24 +888,55 @@ private:
               (face_velocity(c, 2 * a + 1, comp) - face_velocity(c, 2 * a, comp)) / h[a];
   }
 
-  /// Face value of a pressure-like field: interior mean; outlet 0; other boundaries linear
-  /// extrapolation from the cell and its opposite neighbour (exact for a linear field).
-  double face_pressure(const Eigen::VectorXd& q, std::size_t c, int f) const noexcept {
+  /// The pressure gradient that balances the particle force of cell i along axis a at rest,
+  /// f_sg/φg = (f_exp − β v_g)/φg [Pa/m], with the current (lagged) v_g.
+  double force_gradient(Eigen::Index i, int a) const noexcept {
+    return (f_exp_(a, i) - beta_[i] * u_[a][i]) / phi_[i];
+  }
+
+  /// Face value of a pressure-like field q on face f of cell c. Plain (weighted = false, the
+  /// pressure correction): interior mean; outlet 0; other boundaries linear extrapolation from the
+  /// cell and its opposite neighbour (exact for a linear field). Weighted (the pressure p'):
+  /// body-force-weighted — the pressure minus the particle force's pressure, p − ∫ f_sg/φg, is
+  /// what is interpolated linearly (Fluent's "body force weighted" scheme; Mencinger & Žun 2007,
+  /// J. Comput. Phys. 221, 524), i.e. within each cell the force is balanced by its own slope g:
+  ///   interior   p_f = ½ (q_L + q_R) + (h/4)(g_L − g_R)     (L, R: − and + side cells)
+  ///   boundary   p_b = 1.5 q_P − 0.5 q_opp ± (h/4)(g_P − g_opp)   (+ on a + side face)
+  /// With g = 0 both reduce to the plain rule. Without it a force concentrated in one cell (a
+  /// dense layer of particles) is balanced by a Gauss gradient that spreads it ¼–½–¼ over three
+  /// cells, and the cell velocities differ from the face fluxes by O(f V/a_P) (27 % for the
+  /// paper's bed on the distributor).
+  double face_pressure(const Eigen::VectorXd& q, std::size_t c, int f,
+                       bool weighted) const noexcept {
     const Nb& nb = nbr(c, f);
     const auto i = ix(c);
-    if (nb.kind == interior) return 0.5 * (q[i] + q[nb.cell]);
+    const int a = f / 2;
+    const bool plus = f % 2 == 1;
+    const double h4 = 0.25 * grid_.spacing()[a];
+    if (nb.kind == interior) {
+      const double mean = 0.5 * (q[i] + q[nb.cell]);
+      if (!weighted || nb.cell == i) return mean;
+      const double gL = force_gradient(plus ? i : nb.cell, a);
+      const double gR = force_gradient(plus ? nb.cell : i, a);
+      return mean + h4 * (gL - gR);
+    }
     if (nb.kind == outlet) return 0.0;
     const Nb& opp = nbr(c, f ^ 1);
-    return opp.kind == interior && opp.cell != i ? 1.5 * q[i] - 0.5 * q[opp.cell] : q[i];
+    if (!(opp.kind == interior && opp.cell != i)) return q[i];
+    const double lin = 1.5 * q[i] - 0.5 * q[opp.cell];
+    if (!weighted) return lin;
+    const double d = force_gradient(i, a) - force_gradient(opp.cell, a);
+    return lin + (plus ? h4 : -h4) * d;
   }
 
   /// Gauss gradient of a pressure-like field q (face values from face_pressure).
-  void pressure_gradient(const Eigen::VectorXd& q, Eigen::Matrix3Xd& g) const {
+  void pressure_gradient(const Eigen::VectorXd& q, Eigen::Matrix3Xd& g, bool weighted) const {
     const Vec3& h = grid_.spacing();
     for (std::size_t c = 0; c < n_; ++c) {
       const auto i = ix(c);
       for (int a = 0; a < 3; ++a) {
-        const double qm = face_pressure(q, c, 2 * a), qp = face_pressure(q, c, 2 * a + 1);
+        const double qm = face_pressure(q, c, 2 * a, weighted);
+        const double qp = face_pressure(q, c, 2 * a + 1, weighted);
         g(a, i) = (qp - qm) / h[a];
       }
     }
@@ -1222,7 +1260,7 @@ private:
       }
     }
     // correct cell velocities and pressure
-    pressure_gradient(pc_, gpc_);
+    pressure_gradient(pc_, gpc_, false);
     for (std::size_t c = 0; c < n_; ++c)
       for (int a = 0; a < 3; ++a) u_[a][ix(c)] -= dcomp_[a][ix(c)] * gpc_(a, ix(c));
     const double ap = prm_.simple.coupling == PressureCoupling::simplec ? 1.0 : prm_.simple.alpha_p;
