@@ -8,8 +8,15 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <thread>
+#include <type_traits>
 #include <vector>
 
 using namespace matchstick;
@@ -557,4 +564,207 @@ TEST_CASE("validate() rejects bad cylinders at the edge", "[drag][input]") {
   bad = ok;
   bad.V = std::span<const double>(V.data(), 1);
   CHECK_THROWS_AS(validate(bad), InputError);
+}
+
+// ----------------------------------------------------- bind_cylinder: hoisted, not changed --
+
+namespace {
+/// Bit-for-bit equality (also tells −0 from +0, and equal NaNs pass).
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+bool same_bits(const Vec3& a, const Vec3& b) {
+  return same_bits(a.x(), b.x()) && same_bits(a.y(), b.y()) && same_bits(a.z(), b.z());
+}
+bool same_bits(const DragForce& a, const DragForce& b) {
+  return same_bits(a.Sp, b.Sp) && same_bits(a.Su, b.Su);
+}
+
+/// The law without its bind_cylinder (cylinder_drag() then calls the unbound segment_force).
+template <DragLaw Law> struct NoBind {
+  using Params = typename Law::Params;
+  static constexpr DragScope scope = Law::scope;
+  Law law{};
+  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
+                          const Gas& gas) const noexcept {
+    return law.segment_force(seg, w, phi_g, gas);
+  }
+  double drag_coefficient(const DragSegment& seg, const Vec3& w, const Gas& gas) const noexcept {
+    return law.drag_coefficient(seg, w, gas);
+  }
+  double reference_area(const DragSegment& seg, const Vec3& w) const noexcept {
+    return law.reference_area(seg, w);
+  }
+};
+
+/// x, hidden from the optimiser: GCC evaluates cbrt/pow/log10 of compile-time constants with
+/// MPFR (correctly rounded), which can differ by an ulp from the run-time libm, so a bitwise
+/// comparison must feed both paths run-time values (as the riser does: d, L from memory).
+double opaque(double x) {
+  volatile double v = x;
+  return v;
+}
+
+struct Shape {
+  double d, L;
+};
+// disc-like, RT 1, the paper's RT 6 and 8, a slender RT 20, a larger cylinder
+constexpr std::array<Shape, 6> shapes{
+    {{d4, 0.5 * d4}, {d4, d4}, {d4, 6 * d4}, {d4, 8 * d4}, {0.002, 0.04}, {0.01, 0.03}}};
+// slip speeds from rest through Stokes (Re_v ~ 1e-6) to Newton (Re_v ~ 1e5)
+constexpr std::array<double, 8> speeds{0.0, 1e-7, 1e-3, 0.05, 1.0, 5.0, 30.0, 200.0};
+// void fractions: dilute, Wen–Yu, the switch (Ergun at 0.8), dense Ergun, clamped
+constexpr std::array<double, 5> voids{1.0, 0.97, 0.8, 0.5, 1e-9};
+} // namespace
+
+TEST_CASE("Hölzer–Sommerfeld bound to a cylinder is bitwise the unbound law", "[drag][hs][bind]") {
+  static_assert(requires(const HolzerSommerfeldDrag& hs) { hs.bind_cylinder(d4, d4); });
+  RandomStream rng(7, 0, 0);
+  HolzerSommerfeldDrag::Params lengthwise_hs, blended;
+  lengthwise_hs.lengthwise = Lengthwise::hoelzer_sommerfeld;
+  blended.exchange.blend = true;
+  int compared = 0;
+  for (const HolzerSommerfeldDrag law :
+       {HolzerSommerfeldDrag{}, HolzerSommerfeldDrag{lengthwise_hs},
+        HolzerSommerfeldDrag{blended}}) {
+    for (const Shape& sh0 : shapes) {
+      const Shape sh{opaque(sh0.d), opaque(sh0.L)};
+      // the hoisted shape numbers reproduce cylinder_shape() and series() bit for bit
+      const HolzerSommerfeldCylinder c = HolzerSommerfeldCylinder::of(sh.d, sh.L);
+      for (double sn : {-1.0, 0.0, 0.3, 0.7071, 1.0}) {
+        const HolzerSommerfeldShape a = cylinder_shape(sh.d, sh.L, sn, law.params.lengthwise),
+                                    b = c.at(sn, law.params.lengthwise);
+        CHECK(same_bits(a.d_v, b.d_v));
+        CHECK(same_bits(a.Phi, b.Phi));
+        CHECK(same_bits(a.Phi_perp, b.Phi_perp));
+        CHECK(same_bits(a.Phi_par, b.Phi_par));
+        CHECK(same_bits(a.A_proj, b.A_proj));
+        const HolzerSommerfeldSeries sa =
+                                         HolzerSommerfeldDrag::series(a.Phi, a.Phi_par, a.Phi_perp),
+                                     sb = c.series(b);
+        CHECK((same_bits(sa.a, sb.a) && same_bits(sa.b, sb.b) && same_bits(sa.c, sb.c)));
+      }
+      const HolzerSommerfeldDrag::Bound bound = law.bind_cylinder(sh.d, sh.L);
+      for (int k = 0; k < 4; ++k) {
+        const Vec3 p = random_unit(rng);
+        const Vec3 q = p.cross(random_unit(rng)).normalized(); // ⟂ p
+        // end-on, broadside, and two oblique slip directions
+        for (const Vec3& dir : {p, q, Vec3((p + q).normalized()), random_unit(rng)}) {
+          for (double U : speeds)
+            for (double phi : voids) {
+              const DragSegment seg = DragSegment::whole(sh.d, sh.L, p);
+              const Vec3 w = U * dir;
+              const DragForce f0 = law.segment_force(seg, w, phi, air),
+                              f1 = bound.segment_force(seg, w, phi, air);
+              CHECK(same_bits(f0, f1));
+              CHECK(f0.Sp == f1.Sp); // and plainly equal
+              ++compared;
+            }
+        }
+      }
+    }
+  }
+  CHECK(compared == 3 * 6 * 4 * 4 * 8 * 5);
+}
+
+TEST_CASE("cylinder_drag with bind_cylinder gives bitwise the same element forces and wrench",
+          "[drag][bind]") {
+  RandomStream rng(8, 0, 0);
+  std::array<Vec3, 10> v{}, u{};
+  std::array<double, 10> phi{};
+  std::array<DragForce, 10> out_bound, out_free;
+  for (const Shape& sh0 : shapes) {
+    const Shape sh{opaque(sh0.d), opaque(sh0.L)};
+    const GaussLegendreCylinder<10> cyl(sh.d, sh.L);
+    const Elements<10> el(cyl);
+    for (int k = 0; k < 6; ++k) {
+      const Vec3 p = random_unit(rng);
+      const Vec3 u0(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-2, 2));
+      const Vec3 omega(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-50, 50));
+      const Vec3 U0(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0, 8));
+      const double phi0 = voids[static_cast<std::size_t>(k) % voids.size()];
+      for (int i = 0; i < 10; ++i) {
+        v[i] = element_velocity(u0, omega, p, el.a[i]);
+        u[i] = U0 + Vec3(0, 0, 30.0 * el.a[i]); // shear
+        phi[i] = std::clamp(phi0 - 0.001 * i, 1e-9, 1.0);
+      }
+      if (k == 5) { // at rest in still gas: zero slip everywhere
+        v.fill(Vec3::Zero());
+        u.fill(Vec3::Zero());
+      }
+      const CylinderElements ce = el.view(sh.d, sh.L, p);
+      const auto compare = [&](const auto& law) {
+        const Wrench Wb = cylinder_drag(law, ce, v, u, phi, air, out_bound);
+        const Wrench Wf =
+            cylinder_drag(NoBind<std::decay_t<decltype(law)>>{law}, ce, v, u, phi, air, out_free);
+        CHECK(same_bits(Wb.F, Wf.F));
+        CHECK(same_bits(Wb.M, Wf.M));
+        for (int i = 0; i < 10; ++i) CHECK(same_bits(out_bound[i], out_free[i]));
+      };
+      compare(HolzerSommerfeldDrag{});
+      compare(CrossFlowDrag{});
+    }
+  }
+}
+
+TEST_CASE("the per-thread shape cache returns what a fresh computation gives, in any order",
+          "[drag][bind]") {
+  // interleaved shapes: every lookup is a miss or a hit, the numbers are those of of()
+  const auto same_as_fresh = [](const HolzerSommerfeldCylinder& c, double d, double L) {
+    d = opaque(d);
+    L = opaque(L);
+    const HolzerSommerfeldCylinder f = HolzerSommerfeldCylinder::of(d, L);
+    return std::memcmp(&c, &f, sizeof f) == 0;
+  };
+  for (int rep = 0; rep < 3; ++rep)
+    for (const Shape& sh : {shapes[2], shapes[2], shapes[3], shapes[2], shapes[5], shapes[5]})
+      CHECK(
+          same_as_fresh(HolzerSommerfeldCylinder::cached(opaque(sh.d), opaque(sh.L)), sh.d, sh.L));
+  // a bound law copies the numbers: binding another shape later does not change it
+  const HolzerSommerfeldDrag hs{};
+  const double d = opaque(d4), L6 = opaque(6 * d4), L8 = opaque(8 * d4);
+  const HolzerSommerfeldDrag::Bound b6 = hs.bind_cylinder(d, L6);
+  const HolzerSommerfeldDrag::Bound b8 = hs.bind_cylinder(d, L8);
+  const Vec3 w(0.3, -0.2, 5.0), p = Vec3(1, 2, 3).normalized();
+  CHECK(same_bits(b6.segment_force(DragSegment::whole(d, L6, p), w, 0.99, air),
+                  hs.segment_force(DragSegment::whole(d, L6, p), w, 0.99, air)));
+  CHECK(same_bits(b8.segment_force(DragSegment::whole(d, L8, p), w, 0.99, air),
+                  hs.segment_force(DragSegment::whole(d, L8, p), w, 0.99, air)));
+  // the cross-flow law's cached series are those of cylinder_shape() and series()
+  for (const Shape& sh0 : shapes) {
+    const Shape sh{opaque(sh0.d), opaque(sh0.L)};
+    const CrossFlowDrag::Bound b = CrossFlowDrag{}.bind_cylinder(sh.d, sh.L);
+    const HolzerSommerfeldShape e = cylinder_shape(sh.d, sh.L, 1.0),
+                                s = cylinder_shape(sh.d, sh.L, 0.0);
+    const double dv_d = e.d_v / sh.d, k = 0.25 * pi * e.d_v * e.d_v / (sh.d * sh.L) / dv_d;
+    const HolzerSommerfeldSeries e0 =
+        HolzerSommerfeldDrag::series(e.Phi, e.Phi_par, e.Phi_perp).rescaled(k, dv_d);
+    const HolzerSommerfeldSeries s0 =
+        HolzerSommerfeldDrag::series(s.Phi, s.Phi_par, s.Phi_perp).rescaled(k, dv_d);
+    CHECK((same_bits(b.end_on.a, e0.a) && same_bits(b.end_on.b, e0.b) &&
+           same_bits(b.end_on.c, e0.c)));
+    CHECK((same_bits(b.broadside.a, s0.a) && same_bits(b.broadside.b, s0.b) &&
+           same_bits(b.broadside.c, s0.c)));
+  }
+  // two threads binding different shapes at the same time: each its own cache
+  const auto worker = [&](const Shape& mine, const Shape& other, bool& ok) {
+    ok = true;
+    const Vec3 pw = Vec3(0.2, 0.1, 1).normalized();
+    const DragForce want = hs.segment_force(DragSegment::whole(mine.d, mine.L, pw), w, 0.98, air);
+    for (int it = 0; it < 2000; ++it) {
+      const Shape& sh = it % 3 == 2 ? other : mine;
+      const DragForce got = hs.bind_cylinder(sh.d, sh.L)
+                                .segment_force(DragSegment::whole(sh.d, sh.L, pw), w, 0.98, air);
+      if (&sh == &mine && !same_bits(got, want)) ok = false;
+    }
+  };
+  bool ok1 = false, ok2 = false;
+  const Shape s6{opaque(shapes[2].d), opaque(shapes[2].L)};
+  const Shape s20{opaque(shapes[4].d), opaque(shapes[4].L)};
+  std::thread t1(worker, s6, s20, std::ref(ok1));
+  std::thread t2(worker, s20, s6, std::ref(ok2));
+  t1.join();
+  t2.join();
+  CHECK(ok1);
+  CHECK(ok2);
 }

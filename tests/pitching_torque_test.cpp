@@ -6,7 +6,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 using namespace matchstick;
 
@@ -110,5 +112,55 @@ TEST_CASE("centre-of-pressure torque x_cp = 0.25 L (1 − sin³α) times the dra
     const double s = std::sin(alpha * pi / 180.0);
     const double expected = 0.25 * L * (1.0 - s * s * s) * in.F.norm() * s; // |p × F| = |F| sin α
     CHECK(cop.torque(in).norm() == Approx(expected).epsilon(1e-12));
+  }
+}
+
+namespace {
+/// x, hidden from the optimiser (GCC folds libm calls on constants with MPFR, correctly
+/// rounded, which can differ by an ulp from the run-time libm).
+double opaque(double x) {
+  volatile double v = x;
+  return v;
+}
+bool same_bits(const Vec3& a, const Vec3& b) {
+  for (int k = 0; k < 3; ++k)
+    if (std::bit_cast<std::uint64_t>(a[k]) != std::bit_cast<std::uint64_t>(b[k])) return false;
+  return true;
+}
+} // namespace
+
+TEST_CASE("Munk torque bound to a cylinder is bitwise the unbound one", "[pitching][bind]") {
+  static_assert(requires(const MunkPitchingTorque& m) { m.bind_cylinder(d4, d4); });
+  int compared = 0;
+  for (const double f_M : {0.5, 0.9}) {
+    const MunkPitchingTorque munk{{f_M}};
+    // disc-like (no torque), RT 1, the sphere guard λ ≤ 1.001, then prolate shapes
+    for (const double RT : {0.5, 1.0, 1.0005, 1.0015, 1.5, 2.0, 6.0, 8.0, 20.0, 1000.0}) {
+      const double d = opaque(d4), L = opaque(RT * d4);
+      const MunkPitchingTorque::Bound bound = munk.bind_cylinder(d, L);
+      for (const double alpha : {0.0, 10.0, 45.0, 80.0, 90.0, 135.0})
+        for (const double U : {0.0, 1e-3, 1.0, 5.0, 40.0}) {
+          PitchingInput in = input_at(alpha, L, U);
+          in.d = d;
+          in.w += Vec3(0.1 * U, -0.05 * U, 0.0); // off the x-z plane too
+          const Vec3 T0 = munk.torque(in), T1 = bound.torque(in);
+          CHECK(same_bits(T0, T1));
+          CHECK(T0 == T1);
+          ++compared;
+        }
+    }
+  }
+  CHECK(compared == 2 * 10 * 6 * 5);
+  // interleaved shapes through the per-thread cache: each bound copy keeps its own numbers
+  const double d = opaque(d4), L6 = opaque(6 * d4), L8 = opaque(8 * d4);
+  const MunkPitchingTorque munk{};
+  const MunkPitchingTorque::Bound b6 = munk.bind_cylinder(d, L6), b8 = munk.bind_cylinder(d, L8);
+  for (int rep = 0; rep < 3; ++rep) {
+    PitchingInput in6 = input_at(30.0, L6), in8 = input_at(30.0, L8);
+    in6.d = in8.d = d;
+    CHECK(same_bits(munk.bind_cylinder(d, rep % 2 ? L6 : L8).torque(rep % 2 ? in6 : in8),
+                    munk.torque(rep % 2 ? in6 : in8)));
+    CHECK(same_bits(b6.torque(in6), munk.torque(in6)));
+    CHECK(same_bits(b8.torque(in8), munk.torque(in8)));
   }
 }

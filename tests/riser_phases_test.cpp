@@ -5,6 +5,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <bit>
+#include <cstdint>
+
 using namespace matchstick;
 using namespace matchstick::coupling;
 
@@ -119,4 +122,80 @@ TEST_CASE("the pitching torque adds a couple, not a force, and turns the axis br
   const Vec3 p = P.axis(0), w(0, 0, 1);
   const Vec3 dp = M.cross(p);
   CHECK(dp.dot(w) * p.dot(w) < 0.0);
+}
+
+namespace {
+/// The law without bind_cylinder (what ElementForceForm forwarded before: nothing).
+template <DragLaw Law> struct NoBind {
+  using Params = typename Law::Params;
+  static constexpr DragScope scope = Law::scope;
+  Law law{};
+  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
+                          const Gas& gas) const noexcept {
+    return law.segment_force(seg, w, phi_g, gas);
+  }
+  double drag_coefficient(const DragSegment& seg, const Vec3& w, const Gas& gas) const noexcept {
+    return law.drag_coefficient(seg, w, gas);
+  }
+  double reference_area(const DragSegment& seg, const Vec3& w) const noexcept {
+    return law.reference_area(seg, w);
+  }
+};
+struct MunkNoBind {
+  using Params = MunkPitchingTorque::Params;
+  MunkPitchingTorque model{};
+  Vec3 torque(const PitchingInput& in) const noexcept { return model.torque(in); }
+};
+bool same_bits(const Vec3& a, const Vec3& b) {
+  for (int k = 0; k < 3; ++k)
+    if (std::bit_cast<std::uint64_t>(a[k]) != std::bit_cast<std::uint64_t>(b[k])) return false;
+  return true;
+}
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+} // namespace
+
+/// Whether cylinder_drag() will bind the form to each cylinder.
+template <class F>
+concept Binds = requires(const F& f) {
+  f.bind_cylinder(1.0, 1.0);
+};
+
+TEST_CASE("element forces with the laws bound per cylinder are bitwise the unbound ones") {
+  static_assert(Binds<ElementForceForm<HolzerSommerfeldDrag>>);
+  static_assert(Binds<ElementForceForm<CrossFlowDrag>>);
+  static_assert(!Binds<ElementForceForm<FanDrag>>);
+  static_assert(!Binds<ElementForceForm<NoBind<HolzerSommerfeldDrag>>>);
+  for (const double phi : {1.0, 0.97, 0.7}) {
+    Ten t(phi);
+    // mixed shapes (the per-thread caches miss and hit), RT 1 to RT 12, one disc-like
+    for (std::size_t n = 0; n < t.P.size(); ++n)
+      t.P.L[n] = t.P.d[n] * (n % 4 == 3 ? 0.5 : 1.0 + 1.3 * (n % 9));
+    for (const bool printed : {false, true}) {
+      CouplingWorkspace a, b;
+      interpolate_gas(t.grid, t.u_cells, t.phi_cells, t.P, a);
+      interpolate_gas(t.grid, t.u_cells, t.phi_cells, t.P, b);
+      const auto compare = [&](const char* what) {
+        INFO(what << ", phi_g = " << phi << ", printed = " << printed);
+        for (std::size_t n = 0; n < t.P.size(); ++n) {
+          CHECK(same_bits(a.wrench[n].F, b.wrench[n].F));
+          CHECK(same_bits(a.wrench[n].M, b.wrench[n].M));
+          for (int i = 0; i < n_elements; ++i) {
+            const std::size_t e = n * n_elements + static_cast<std::size_t>(i);
+            CHECK(same_bits(a.drag_el[e].Sp, b.drag_el[e].Sp));
+            CHECK(same_bits(a.drag_el[e].Su, b.drag_el[e].Su));
+          }
+        }
+      };
+      element_forces(ElementForceForm<HolzerSommerfeldDrag>{{}, printed}, Gas{}, t.P, a,
+                     PitchingExtra<MunkPitchingTorque>{{}, &t.P, Gas{}});
+      element_forces(ElementForceForm<NoBind<HolzerSommerfeldDrag>>{{}, printed}, Gas{}, t.P, b,
+                     PitchingExtra<MunkNoBind>{{}, &t.P, Gas{}});
+      compare("Hölzer–Sommerfeld + Munk");
+      element_forces(ElementForceForm<CrossFlowDrag>{{}, printed}, Gas{}, t.P, a);
+      element_forces(ElementForceForm<NoBind<CrossFlowDrag>>{{}, printed}, Gas{}, t.P, b);
+      compare("cross-flow");
+    }
+  }
 }

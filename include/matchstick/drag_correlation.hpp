@@ -108,9 +108,16 @@
 // A DragSegment is the whole cylinder (l = L) for whole-cylinder laws and one element for
 // per-element laws. All members const noexcept, no allocation.
 // Optional: law.bind_cylinder(d, L) returns the law fixed to one cylinder, with the shape-only
-// work done once (CrossFlowDrag: sphericities, their powers, d_v); cylinder_drag() uses it for
-// all elements of the cylinder when the law has it (a wrapper that does not forward it still
-// works, binding per element).
+// work done once (CrossFlowDrag: sphericities, their powers, d_v; HolzerSommerfeldDrag: d_v, Φ,
+// 16/√Φ, 3/Φ^¾, 0.42·10^{0.4(−log10 Φ)^0.2} — only the orientation terms Φ⊥, Φ∥ stay per call);
+// cylinder_drag() uses it for all elements of the cylinder (per-element laws) or for the one
+// whole-cylinder call when the law has it (a wrapper that does not forward it still works,
+// binding per element). The bound law's results are bitwise those of the unbound one: the same
+// floating-point operations in the same order, only hoisted (tested with ==).
+// The shape numbers of HolzerSommerfeldCylinder::cached(d, L) are kept per thread for the last
+// shape seen (a thread_local, one entry): a pure function of (d, L) compared bit for bit, so
+// the results do not depend on the thread count or the order of the cylinders; a population of
+// one shape (the riser) computes the transcendentals once per thread, not once per cylinder.
 //
 // ---- The per-cylinder function ------------------------------------------------------------------
 //   Wrench cylinder_drag(law, CylinderElements{d, L, p, rho_s, a, V, l}, v, u_g, phi_g, gas, out)
@@ -124,10 +131,12 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <concepts>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <span>
 
@@ -313,6 +322,91 @@ cylinder_shape(double d, double L, double sin_phi2,
   return s;
 }
 
+/// The orientation- and Re-independent numbers of one cylinder shape (d, L) for
+/// Hölzer–Sommerfeld, hoisted out of cylinder_shape() and HolzerSommerfeldDrag::series():
+/// at(sin φ″) and series(shape) perform the remaining operations of those two functions in the
+/// same order, so their results are bitwise equal to them.
+struct HolzerSommerfeldCylinder {
+  double d = 0.0, L = 0.0;
+  double S = 0.0;          ///< surface π d L + π d²/2 [m²]
+  double d_v = 0.0;        ///< (6V/π)^⅓ [m]
+  double A_v = 0.0;        ///< π d_v²/4 [m²]
+  double Phi = 1.0;        ///< sphericity π d_v²/S
+  double dL = 0.0;         ///< d L (broadside projection) [m²]
+  double A_end = 0.0;      ///< π d²/4 (end-on projection) [m²]
+  double A_long_E = 0.0;   ///< (2/π) d L, the factor of E(cos φ″) in A_long [m²]
+  double A_long_end = 0.0; ///< d²/2, the factor of cos φ″ in A_long [m²]
+  double half_S = 0.0;     ///< S/2 [m²]
+  double a_Phi = 0.0;      ///< 16/√Φ, the sphericity part of the Stokes term
+  double b = 0.0;          ///< 3/Φ^¾
+  double c_Phi = 0.0;      ///< 0.42·10^{0.4(−log10 Φ)^0.2} (divided by Φ⊥ per orientation)
+
+  static HolzerSommerfeldCylinder of(double d, double L) noexcept {
+    HolzerSommerfeldCylinder c;
+    c.d = d;
+    c.L = L;
+    const double V = 0.25 * pi * d * d * L;
+    c.S = pi * d * L + 0.5 * pi * d * d;
+    c.d_v = std::cbrt(6.0 * V / pi);
+    c.A_v = 0.25 * pi * c.d_v * c.d_v;
+    c.Phi = pi * c.d_v * c.d_v / c.S;
+    c.dL = d * L;
+    c.A_end = 0.25 * pi * d * d;
+    c.A_long_E = (2.0 / pi) * d * L;
+    c.A_long_end = 0.5 * d * d;
+    c.half_S = 0.5 * c.S;
+    c.a_Phi = 16.0 / std::sqrt(c.Phi);
+    c.b = 3.0 / std::pow(c.Phi, 0.75);
+    c.c_Phi = 0.42 * std::pow(10.0, 0.4 * std::pow(-std::log10(c.Phi), 0.2));
+    return c;
+  }
+  /// of(d, L), kept per thread for the last shape seen (keys compared bit for bit).
+  static const HolzerSommerfeldCylinder& cached(double d, double L) noexcept {
+    struct Entry {
+      bool valid = false;
+      std::uint64_t d_bits = 0, L_bits = 0;
+      HolzerSommerfeldCylinder c{};
+    };
+    thread_local Entry last{};
+    const auto db = std::bit_cast<std::uint64_t>(d), Lb = std::bit_cast<std::uint64_t>(L);
+    if (!last.valid || last.d_bits != db || last.L_bits != Lb) {
+      last.c = of(d, L);
+      last.d_bits = db;
+      last.L_bits = Lb;
+      last.valid = true;
+    }
+    return last.c;
+  }
+  /// = cylinder_shape(d, L, sin_phi2, lw), bitwise.
+  HolzerSommerfeldShape at(double sin_phi2,
+                           Lengthwise lw = Lengthwise::equal_to_crosswise) const noexcept {
+    HolzerSommerfeldShape s;
+    s.d_v = d_v;
+    s.Phi = Phi;
+    if (sin_phi2 < 0.0) {
+      s.A_proj = 0.25 * S;
+      s.Phi_perp = Phi;
+      s.Phi_par = Phi;
+      return s;
+    }
+    const double sn = std::min(sin_phi2, 1.0);
+    const double cs = std::sqrt(std::max(0.0, 1.0 - sn * sn));
+    s.A_proj = dL * cs + A_end * sn;
+    s.Phi_perp = A_v / s.A_proj;
+    if (lw == Lengthwise::equal_to_crosswise) {
+      s.Phi_par = s.Phi_perp;
+    } else {
+      const double A_long = A_long_E * complete_elliptic_E(cs) + A_long_end * cs;
+      s.Phi_par = A_v / (half_S - A_long);
+    }
+    return s;
+  }
+  /// = HolzerSommerfeldDrag::series(Phi, s.Phi_par, s.Phi_perp), bitwise (s from at()).
+  HolzerSommerfeldSeries series(const HolzerSommerfeldShape& s) const noexcept {
+    return {8.0 / std::sqrt(s.Phi_par) + a_Phi, b, c_Phi / s.Phi_perp};
+  }
+};
+
 // -------------------------------------------------------------------------------- the laws --
 
 /// Hölzer & Sommerfeld (2008), whole cylinder. The default drag law.
@@ -360,6 +454,36 @@ struct HolzerSommerfeldDrag {
     const double cre = CD_Re(Re, s.Phi, s.Phi_par, s.Phi_perp);
     return {Vec3::Zero(),
             seg.volume() * exchange_beta(cre, phi_g, wm, s.d_v, gas, params.exchange)};
+  }
+
+  /// The law fixed to one whole cylinder (d, L): d_v, Φ and the Φ powers of the series are
+  /// taken from HolzerSommerfeldCylinder (computed once per shape and thread); per call only the
+  /// orientation (Φ⊥, Φ∥), √Re and the voidage factor remain. Bitwise equal to segment_force().
+  struct Bound {
+    Params params{};
+    HolzerSommerfeldCylinder cylinder{};
+
+    HolzerSommerfeldShape shape(const DragSegment& seg, const Vec3& w) const noexcept {
+      const double wm = w.norm();
+      const double sin_phi2 = wm > 0.0 ? std::fabs(seg.p.dot(w)) / wm : -1.0;
+      return cylinder.at(sin_phi2, params.lengthwise);
+    }
+    DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
+                            const Gas& gas) const noexcept {
+      assert(seg.d == cylinder.d && seg.l == cylinder.L); // the whole cylinder it was bound to
+      const HolzerSommerfeldShape s = shape(seg, w);
+      const double wm = w.norm();
+      const double Re = gas.rho * wm * s.d_v / gas.mu;
+      const double cre = cylinder.series(s)(Re);
+      return {Vec3::Zero(),
+              seg.volume() * exchange_beta(cre, phi_g, wm, s.d_v, gas, params.exchange)};
+    }
+  };
+  /// Binds the law to the whole cylinder (d, L) (cylinder_drag() calls this once per cylinder;
+  /// the shape numbers come from the per-thread cache, so a one-shape population computes them
+  /// once per thread).
+  Bound bind_cylinder(double d, double L) const noexcept {
+    return {params, HolzerSommerfeldCylinder::cached(d, L)};
   }
 };
 
@@ -490,16 +614,16 @@ struct CrossFlowDrag {
   Bound bind_cylinder(double d, double L) const noexcept {
     Bound b{params, d, L, {0.0, 0.0, params.C_D0}, {0.0, 0.0, params.C_D90}};
     if (!params.from_hoelzer_sommerfeld) return b;
-    const HolzerSommerfeldShape end_on = cylinder_shape(d, L, 1.0);
-    const HolzerSommerfeldShape broadside = cylinder_shape(d, L, 0.0);
+    // the shape numbers once per shape and thread (bitwise cylinder_shape() and series())
+    const HolzerSommerfeldCylinder& hs = HolzerSommerfeldCylinder::cached(d, L);
+    const HolzerSommerfeldShape end_on = hs.at(1.0);
+    const HolzerSommerfeldShape broadside = hs.at(0.0);
     // HS is on d_v and Re_v = Re_d d_v/d; move it to the area d·L and to Re_d:
     // C·Re_d = C_HS(Re_v) Re_v · (π d_v²/4)/(d L) · d/d_v
     const double dv_d = end_on.d_v / d;
     const double k = 0.25 * pi * end_on.d_v * end_on.d_v / (d * L) / dv_d;
-    b.end_on =
-        HolzerSommerfeldDrag::series(end_on.Phi, end_on.Phi_par, end_on.Phi_perp).rescaled(k, dv_d);
-    b.broadside = HolzerSommerfeldDrag::series(broadside.Phi, broadside.Phi_par, broadside.Phi_perp)
-                      .rescaled(k, dv_d);
+    b.end_on = hs.series(end_on).rescaled(k, dv_d);
+    b.broadside = hs.series(broadside).rescaled(k, dv_d);
     return b;
   }
 
@@ -596,8 +720,13 @@ Wrench cylinder_drag(const Law& law, const CylinderElements& cyl, std::span<cons
     }
     w_c /= V;
     phi_c /= V;
-    const DragForce whole =
-        law.segment_force(DragSegment::whole(cyl.d, cyl.L, cyl.p, cyl.rho_s), w_c, phi_c, gas);
+    const DragSegment seg = DragSegment::whole(cyl.d, cyl.L, cyl.p, cyl.rho_s);
+    DragForce whole;
+    // laws with shape-only work bind to the cylinder (HolzerSommerfeldDrag: cached per shape)
+    if constexpr (requires { law.bind_cylinder(cyl.d, cyl.L); })
+      whole = law.bind_cylinder(cyl.d, cyl.L).segment_force(seg, w_c, phi_c, gas);
+    else
+      whole = law.segment_force(seg, w_c, phi_c, gas);
     const double beta_c = whole.Sp / (0.25 * pi * cyl.d * cyl.d * cyl.L);
     const Vec3 Su_per_V = whole.Su / V;
     for (std::size_t i = 0; i < n; ++i) {

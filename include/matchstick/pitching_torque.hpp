@@ -35,6 +35,12 @@
 // p → −p and under w → −w (quadratic in w; the CoP one because F flips with w), and turn p away
 // from ŵ (towards broadside). They are dilute single-particle models: no voidage correction.
 // Rotational damping comes from the element drag (drag_correlation.hpp), not from here.
+//
+// Speed: MunkPitchingTorque::bind_cylinder(d, L) returns the torque fixed to one cylinder, with
+// V and k2 − k1 (sqrt, atanh) computed once per shape and thread (a one-entry thread_local cache
+// keyed bit for bit on (d, L): a pure function, so results do not depend on the thread count);
+// its torque() is bitwise that of torque() (the same operations in the same order, hoisted;
+// tested with ==). The coupled step's PitchingExtra (coupling/phases.hpp) uses it.
 #pragma once
 
 #include <matchstick/types.hpp>
@@ -42,8 +48,11 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <bit>
+#include <cassert>
 #include <cmath>
 #include <concepts>
+#include <cstdint>
 
 namespace matchstick {
 
@@ -100,6 +109,56 @@ struct MunkPitchingTorque {
     const double V = 0.25 * pi * in.d * in.d * in.L;
     return params.f_M * in.gas.rho * V * (k.k2 - k.k1) * in.w.dot(in.p) * in.w.cross(in.p);
   }
+
+  /// The shape numbers of one cylinder (d, L): V and k2 − k1 of its spheroid (λ = L/d).
+  struct Shape {
+    double d = 0.0, L = 0.0;
+    bool prolate = false; ///< λ > 1 (else no torque)
+    double V = 0.0;       ///< π d² L/4 [m³]
+    double dk = 0.0;      ///< k2 − k1
+    static Shape of(double d, double L) noexcept {
+      Shape s;
+      s.d = d;
+      s.L = L;
+      const double lambda = L / d;
+      s.prolate = lambda > 1.0;
+      if (!s.prolate) return s;
+      const AddedMass k = prolate_spheroid_added_mass(lambda);
+      s.V = 0.25 * pi * d * d * L;
+      s.dk = k.k2 - k.k1;
+      return s;
+    }
+    /// of(d, L), kept per thread for the last shape seen (keys compared bit for bit).
+    static const Shape& cached(double d, double L) noexcept {
+      struct Entry {
+        bool valid = false;
+        std::uint64_t d_bits = 0, L_bits = 0;
+        Shape s{};
+      };
+      thread_local Entry last{};
+      const auto db = std::bit_cast<std::uint64_t>(d), Lb = std::bit_cast<std::uint64_t>(L);
+      if (!last.valid || last.d_bits != db || last.L_bits != Lb) {
+        last.s = of(d, L);
+        last.d_bits = db;
+        last.L_bits = Lb;
+        last.valid = true;
+      }
+      return last.s;
+    }
+  };
+  /// The Munk torque fixed to one cylinder; torque(in) is bitwise MunkPitchingTorque::torque(in)
+  /// for in.d, in.L equal to the bound ones.
+  struct Bound {
+    Params params{};
+    Shape shape{};
+    Vec3 torque(const PitchingInput& in) const noexcept {
+      assert(in.d == shape.d && in.L == shape.L);
+      if (!shape.prolate) return Vec3::Zero();
+      return params.f_M * in.gas.rho * shape.V * shape.dk * in.w.dot(in.p) * in.w.cross(in.p);
+    }
+  };
+  /// Binds to the cylinder (d, L); the shape numbers come from the per-thread cache.
+  Bound bind_cylinder(double d, double L) const noexcept { return {params, Shape::cached(d, L)}; }
 };
 
 /// Drag applied at a centre of pressure x_cp = c_cp L (1 − sin³α) upstream of the centroid.

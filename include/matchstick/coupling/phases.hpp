@@ -78,6 +78,29 @@ template <DragLaw Law> struct ElementForceForm {
   double reference_area(const DragSegment& seg, const Vec3& w) const noexcept {
     return law.reference_area(seg, w);
   }
+
+  /// The form around a law bound to one cylinder (see bind_cylinder below).
+  template <class BoundLaw> struct Bound {
+    BoundLaw law{};
+    bool printed = false;
+    DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
+                            const Gas& gas) const noexcept {
+      const DragForce f = law.segment_force(seg, w, phi_g, gas);
+      if (!printed) return f;
+      const double phi_s = std::clamp(1.0 - phi_g, 0.0, 1.0);
+      return {phi_s * f.Su, phi_s * f.Sp};
+    }
+  };
+  /// Forwards the law's optional bind_cylinder (drag_correlation.hpp), so that cylinder_drag()
+  /// does the law's shape-only work once per cylinder (HolzerSommerfeldDrag: once per shape and
+  /// thread); bitwise the unbound form's forces.
+  auto bind_cylinder(double d, double L) const noexcept requires requires(const Law& l, double x) {
+    l.bind_cylinder(x, x);
+  }
+  {
+    using BoundLaw = decltype(law.bind_cylinder(d, L));
+    return Bound<BoundLaw>{law.bind_cylinder(d, L), printed};
+  }
 };
 
 /// Per-element and per-particle scratch of the coupled step (Pinocchio's "Data").
@@ -170,7 +193,11 @@ template <PitchingTorqueModel T> struct PitchingExtra {
     in.w = w_c;
     in.F = F;
     in.gas = gas;
-    return {Vec3::Zero(), model.torque(in)};
+    // models with shape-only work bind to the cylinder (Munk: k2 − k1 once per shape and thread)
+    if constexpr (requires { model.bind_cylinder(in.d, in.L); })
+      return {Vec3::Zero(), model.bind_cylinder(in.d, in.L).torque(in)};
+    else
+      return {Vec3::Zero(), model.torque(in)};
   }
 };
 
