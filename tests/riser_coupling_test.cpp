@@ -101,6 +101,16 @@ TEST_CASE("checkpoint and restart continue bit-for-bit") {
       CHECK(b.state_hash() == a.state_hash());
       CHECK(b.counters().particle_collisions == a.counters().particle_collisions);
       CHECK(b.orientation().instants() == a.orientation().instants());
+      // the checkpoint holds the gas solver's state, not a history of every gas step: its size
+      // does not grow with the run (the particle count is fixed in circulating mode)
+      CHECK(a.checkpoint_bytes().size() == bytes.size());
+      // the streamed state hash is FNV-1a of the checkpoint's state bytes written for hashing
+      ByteWriter w;
+      w.put(std::uint64_t{1});
+      ByteWriter hw(ByteWriter::hash_only);
+      hw.put(std::uint64_t{1});
+      CHECK(hw.hash() == fnv1a(w.bytes().data(), w.bytes().size()));
+      CHECK(hw.hash() == w.hash());
       // a checkpoint of another case is refused
       RiserConfig other = c;
       other.particles = c.particles + 1;

@@ -31,14 +31,18 @@ inline std::uint64_t fnv1a(const void* data, std::size_t n,
   return h;
 }
 
+/// Writes values as bytes into a buffer, or (hash_only) feeds them straight into the FNV-1a hash
+/// without storing them: hash() is then fnv1a() of the bytes the buffer would have held.
 class ByteWriter {
 public:
+  struct HashOnly {};
+  static constexpr HashOnly hash_only{};
+  ByteWriter() = default;
+  explicit ByteWriter(HashOnly) : hash_only_(true) {}
+
   template <class T>
   requires std::is_trivially_copyable_v<T>
-  void put(const T& v) {
-    const auto* p = reinterpret_cast<const char*>(&v);
-    buf_.append(p, sizeof(T));
-  }
+  void put(const T& v) { append(&v, sizeof(T)); }
   void put(const Vec3& v) {
     put(v.x());
     put(v.y());
@@ -56,7 +60,7 @@ public:
   }
   void put(const std::string& s) {
     put(static_cast<std::uint64_t>(s.size()));
-    buf_.append(s);
+    append(s.data(), s.size());
   }
   template <class T> void put(const std::vector<T>& v) {
     put(static_cast<std::uint64_t>(v.size()));
@@ -66,8 +70,17 @@ public:
     for (const auto& x : a) put(x);
   }
   const std::string& bytes() const noexcept { return buf_; }
+  std::uint64_t hash() const noexcept { return hash_only_ ? h_ : fnv1a(buf_.data(), buf_.size()); }
 
 private:
+  void append(const void* p, std::size_t n) {
+    if (hash_only_)
+      h_ = fnv1a(p, n, h_);
+    else
+      buf_.append(static_cast<const char*>(p), n);
+  }
+  bool hash_only_ = false;
+  std::uint64_t h_ = 14695981039346656037ull;
   std::string buf_;
 };
 

@@ -27,11 +27,11 @@
 // Gas off (RiserConfig::gas = false): no drag, no gas solve (settled-bed sanity case).
 // The gas velocity seen by the particles is reconstructed from the solver's face mass fluxes
 // (copy_gas_fields), φg handed to the gas is floored at phi_g_min = 0.4 (counted).
-// Checkpoints: particles, counters, accumulators, statistics, and the sources of every gas step;
-// restore() replays the gas from its steady start with the recorded sources (deterministic) and
-// checks that it reproduces the saved gas field. (This was written before KEpsilonGrid gained
-// save_state()/load_state(); switching the checkpoint to those would drop the replay.)
-// state_hash() covers the same state with the observable gas fields instead of the history.
+// Checkpoints: particles, counters, accumulators, statistics, and the gas solver's whole state
+// (KEpsilonGrid::save_state(), a fixed size per cell whatever the run's length); restore() loads
+// it and checks that it reproduces the saved gas field. state_hash() covers the same state with
+// the observable gas fields (v, k, ε, p') instead of the solver's internals, streamed through the
+// hash (no copy of the state is built).
 // How this departs from the paper: explicit exchange over the gas step (above); the rest of the
 // departures live in the components (MODEL.md; models.hpp lists the two bundles).
 #pragma once
@@ -265,7 +265,7 @@ public:
   /// Everything the continuation of the run depends on, as bytes.
   std::string checkpoint_bytes() const {
     ByteWriter w;
-    w.put(std::uint64_t{0x4d41544348535431ull}); // "MATCHST1"
+    w.put(std::uint64_t{0x4d41544348535432ull}); // "MATCHST2" (1: with the gas replay history)
     w.put(case_fingerprint());
     write_state(w, /*for_hash=*/false);
     return w.bytes();
@@ -275,7 +275,10 @@ public:
     ByteReader r(bytes);
     std::uint64_t magic = 0;
     r.get(magic);
-    if (magic != 0x4d41544348535431ull) throw InputError("restart: not a matchstick checkpoint");
+    if (magic == 0x4d41544348535431ull)
+      throw InputError("restart: the checkpoint is of an older format (MATCHST1, gas replay "
+                       "history); rerun the case to write a new one");
+    if (magic != 0x4d41544348535432ull) throw InputError("restart: not a matchstick checkpoint");
     std::string fp;
     r.get(fp);
     if (fp != case_fingerprint())
@@ -286,9 +289,9 @@ public:
   }
   /// FNV-1a hash of the whole state (particles, gas, statistics, counters).
   std::uint64_t state_hash() const {
-    ByteWriter w;
+    ByteWriter w(ByteWriter::hash_only);
     write_state(w, /*for_hash=*/true);
-    return fnv1a(w.bytes().data(), w.bytes().size());
+    return w.hash();
   }
   /// The case parameters a checkpoint must agree on (not the run-control ones).
   std::string case_fingerprint() const {
@@ -327,9 +330,11 @@ private:
   /// The gas velocity the particles see, per cell: reconstructed from the face mass fluxes,
   /// u_a = ½ (F_{+a} − F_{−a}) / (ρg φg A_a) (F outward, A_a the face area), i.e. the mean of the
   /// two face velocities that satisfy continuity. The collocated solver's cell-centre velocity
-  /// departs from it where the particle source is strong (measured: 3.96 m/s in the bottom cells
-  /// at φg = 0.92 and 5 m/s inlet, where continuity requires U/φg = 5.43 m/s, the face fluxes
-  /// give 5.44 m/s); the face fluxes are the conservative field.
+  /// agrees with it where the particle force is concentrated (body-force-weighted pressure,
+  /// k_epsilon_grid.hpp; before that fix it was 3.96 m/s in the bottom cells of the bed at
+  /// 5 m/s, the fluxes 5.44), but not across a step in φg, which no cell-centred scheme resolves:
+  /// at the bed's φg = 0.92 layer it is 5.29 m/s where continuity requires U/φg = 5.43 m/s. The
+  /// face fluxes are the conservative field, so they are what the particles see.
   void copy_gas_fields() {
     const Vec3 h = grid_.spacing();
     const double A[3] = {h.y() * h.z(), h.x() * h.z(), h.x() * h.y()};
@@ -371,50 +376,11 @@ private:
     {
       ScopedTimer t(times_, PhaseTimes::gas);
       const double dt_gas = acc_.time > 0 ? acc_.time : cfg_.gas_dt();
-      record_gas_step(dt_gas);
       gas_->advance(dt_gas);
       copy_gas_fields();
     }
     acc_.clear_exchange();
     ++counters_.gas_steps;
-  }
-
-  void record_gas_step(double dt_gas) {
-    gas_history_.push_back(dt_gas);
-    for (std::size_t c = 0; c < grid_.cells(); ++c) {
-      const auto ci = static_cast<Eigen::Index>(c);
-      gas_history_.push_back(gas_->phi_g()[ci]);
-      for (int a = 0; a < 3; ++a) gas_history_.push_back(gas_->f_sg_explicit()(a, ci));
-      gas_history_.push_back(gas_->I_k()[ci]);
-      gas_history_.push_back(gas_->I_eps()[ci]);
-    }
-  }
-
-  /// Rebuilds the gas state of a checkpoint: steady solve, then every recorded step again.
-  void replay_gas() {
-    const std::vector<Vec3> u_saved = u_g_cells_;
-    const std::size_t per_step = 1 + 6 * grid_.cells();
-    if (gas_history_.size() % per_step != 0 ||
-        gas_history_.size() / per_step != static_cast<std::size_t>(counters_.gas_steps))
-      throw InputError("restart: corrupt gas history in the checkpoint");
-    gas_->clear_sources();
-    gas_->solve_steady();
-    for (std::size_t s0 = 0; s0 < gas_history_.size(); s0 += per_step) {
-      std::size_t q = s0 + 1;
-      for (std::size_t c = 0; c < grid_.cells(); ++c) {
-        const auto ci = static_cast<Eigen::Index>(c);
-        gas_->phi_g()[ci] = gas_history_[q++];
-        for (int a = 0; a < 3; ++a) gas_->f_sg_explicit()(a, ci) = gas_history_[q++];
-        gas_->f_sg_implicit()[ci] = 0.0;
-        gas_->I_k()[ci] = gas_history_[q++];
-        gas_->I_eps()[ci] = gas_history_[q++];
-      }
-      gas_->advance(gas_history_[s0]);
-    }
-    copy_gas_fields();
-    for (std::size_t c = 0; c < grid_.cells(); ++c)
-      if (u_g_cells_[c] != u_saved[c])
-        throw InputError("restart: replaying the gas did not reproduce the checkpoint's gas field");
   }
 
   /// Eqs. (9)–(18) per cell: I_k, I_ε from the cell's k, ε, φg, K_sg and mean velocities.
@@ -526,19 +492,18 @@ private:
     w.put_array(exit_.raw_sum());
     if (gas_) {
       if (for_hash) {
-        // the observable gas fields
-        std::vector<double> f;
-        for (int a = 0; a < 3; ++a)
-          for (Eigen::Index c = 0; c < gas_->velocity_component(a).size(); ++c)
-            f.push_back(gas_->velocity_component(a)[c]);
-        for (Eigen::Index c = 0; c < gas_->k().size(); ++c) f.push_back(gas_->k()[c]);
-        for (Eigen::Index c = 0; c < gas_->epsilon().size(); ++c) f.push_back(gas_->epsilon()[c]);
-        for (Eigen::Index c = 0; c < gas_->p().size(); ++c) f.push_back(gas_->p()[c]);
-        w.put(f);
+        // the observable gas fields, as one array (count, then u_x, u_y, u_z, k, ε, p')
+        const auto n = static_cast<std::uint64_t>(gas_->p().size());
+        w.put(std::uint64_t{6} * n);
+        const auto put_all = [&w](const Eigen::VectorXd& v) {
+          for (Eigen::Index c = 0; c < v.size(); ++c) w.put(v[c]);
+        };
+        for (int a = 0; a < 3; ++a) put_all(gas_->velocity_component(a));
+        put_all(gas_->k());
+        put_all(gas_->epsilon());
+        put_all(gas_->p());
       } else {
-        // The checkpoint holds the sources of every gas step; a restart replays them (the gas
-        // state is a deterministic function of these inputs).
-        w.put(gas_history_);
+        w.put(gas_->save_state());
       }
     }
   }
@@ -571,8 +536,14 @@ private:
     r.get_array(exit_.raw_count());
     r.get_array(exit_.raw_sum());
     if (gas_) {
-      r.get(gas_history_);
-      replay_gas();
+      std::vector<double> gs;
+      r.get(gs);
+      gas_->load_state(gs);
+      const std::vector<Vec3> u_saved = u_g_cells_;
+      copy_gas_fields();
+      for (std::size_t c = 0; c < grid_.cells(); ++c)
+        if (u_g_cells_[c] != u_saved[c])
+          throw InputError("restart: the checkpoint's gas state does not give its gas field");
     }
     if (feed_time_.size() != P_.size()) throw InputError("restart: corrupt checkpoint");
   }
@@ -600,7 +571,6 @@ private:
   ExitTimeStatistics exit_;
   RiserCounters counters_;
   PhaseTimes times_;
-  std::vector<double> gas_history_; ///< per gas step: dt, then per cell φg, f_sg(3), I_k, I_ε
 };
 
 } // namespace matchstick::coupling
