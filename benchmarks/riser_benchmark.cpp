@@ -221,8 +221,12 @@ template <class Model> std::string run_case(const Case& k, int threads) {
     particle_steps += static_cast<double>(r.particles().size());
     if (r.counters().step % write_steps == 0) {
       const auto o0 = Clock::now();
-      io::write_file_atomically(scratch / "particles.vtp", io::particles_vtp(r.particles()));
-      if (r.gas()) io::write_file_atomically(scratch / "gas.vtr", io::gas_vtr(*r.gas()));
+      io::write_file_atomically(scratch / "particles.vtp", [&](std::ostream& o) {
+        io::write_particles_vtp(o, r.particles());
+      });
+      if (r.gas())
+        io::write_file_atomically(scratch / "gas.vtr",
+                                  [&](std::ostream& o) { io::write_gas_vtr(o, *r.gas()); });
       output_s += std::chrono::duration<double>(Clock::now() - o0).count();
     }
   }

@@ -360,11 +360,13 @@ int run_case(const RiserConfig& cfg, const fs::path& work, const std::string& re
   auto write_frame = [&] {
     const std::int64_t s = r.counters().step;
     const std::string pf = frame_name("particles", s);
-    io::write_file_atomically(work / pf, io::particles_vtp(r.particles()));
+    io::write_file_atomically(work / pf,
+                              [&](std::ostream& o) { io::write_particles_vtp(o, r.particles()); });
     pframes.emplace_back(r.time(), pf);
     if (r.gas()) {
       const std::string gf = frame_name("gas", s);
-      io::write_file_atomically(work / gf, io::gas_vtr(*r.gas()));
+      io::write_file_atomically(work / gf,
+                                [&](std::ostream& o) { io::write_gas_vtr(o, *r.gas()); });
       gframes.emplace_back(r.time(), gf);
     }
     write_pvds(work, pframes, gframes);

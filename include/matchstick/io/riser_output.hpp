@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <ostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -80,64 +81,53 @@ inline std::string gas_profiles_csv(const KEpsilonGrid& gas) {
   return s;
 }
 
-inline std::string particles_vtp(const CylinderParticles& P) {
-  const std::size_t N = P.size();
-  std::vector<double> pts, axis, vel, omega, nut, len, dia, scale;
-  std::vector<std::int64_t> id;
-  pts.reserve(3 * N);
-  for (std::size_t n = 0; n < N; ++n) {
-    const Vec3 p = P.axis(n), w = P.omega_w(n);
-    for (int a = 0; a < 3; ++a) {
-      pts.push_back(P.x_w[n][a]);
-      axis.push_back(p[a]);
-      vel.push_back(P.u_w[n][a]);
-      omega.push_back(w[a]);
-    }
-    nut.push_back(coupling::folded_nutation_deg(p));
-    len.push_back(P.L[n]);
-    dia.push_back(P.d[n]);
-    scale.push_back(P.L[n]);
-    scale.push_back(P.d[n]);
-    scale.push_back(P.d[n]);
-    id.push_back(P.id[n]);
-  }
-  std::vector<VtkArray> pd;
-  pd.push_back(VtkArray::floats("axis", 3, std::move(axis)));
-  pd.push_back(VtkArray::floats("velocity", 3, std::move(vel)));
-  pd.push_back(VtkArray::floats("angular_velocity", 3, std::move(omega)));
-  pd.push_back(VtkArray::floats("nutation_deg", 1, std::move(nut)));
-  pd.push_back(VtkArray::floats("length", 1, std::move(len)));
-  pd.push_back(VtkArray::floats("diameter", 1, std::move(dia)));
-  pd.push_back(VtkArray::ints("id", 1, std::move(id)));
-  pd.push_back(VtkArray::floats("glyph_scale", 3, std::move(scale)));
-  return vtp_text(pts, pd);
+/// particles/*.vtp: the cylinders as points at their centroids, streamed array by array (no copy
+/// of the particle arrays). Write with write_file_atomically(path, [&](std::ostream& o) {
+/// write_particles_vtp(o, P); }).
+inline void write_particles_vtp(std::ostream& out, const CylinderParticles& P) {
+  write_vtp(
+      out, P.size(),
+      [&P](VtkArrayWriter& w) {
+        auto vec3 = [](const Vec3& v, double* o) {
+          for (int a = 0; a < 3; ++a) o[a] = v[a];
+        };
+        w.floats("axis", 3, [&](std::size_t n, double* o) { vec3(P.axis(n), o); });
+        w.floats("velocity", 3, [&](std::size_t n, double* o) { vec3(P.u_w[n], o); });
+        w.floats("angular_velocity", 3, [&](std::size_t n, double* o) { vec3(P.omega_w(n), o); });
+        w.floats("nutation_deg", 1,
+                 [&](std::size_t n, double* o) { *o = coupling::folded_nutation_deg(P.axis(n)); });
+        w.floats("length", 1, [&](std::size_t n, double* o) { *o = P.L[n]; });
+        w.floats("diameter", 1, [&](std::size_t n, double* o) { *o = P.d[n]; });
+        w.ints("id", 1, [&](std::size_t n, std::int64_t* o) { *o = std::int64_t(P.id[n]); });
+        w.floats("glyph_scale", 3, [&](std::size_t n, double* o) {
+          o[0] = P.L[n];
+          o[1] = o[2] = P.d[n];
+        });
+      },
+      [&P](std::size_t n, double* o) {
+        for (int a = 0; a < 3; ++a) o[a] = P.x_w[n][a];
+      });
 }
 
-inline std::string gas_vtr(const KEpsilonGrid& gas) {
+/// gas/*.vtr: the gas cells (velocity, p, k, epsilon, phi_g, nut = mu_t / rho), streamed.
+inline void write_gas_vtr(std::ostream& out, const KEpsilonGrid& gas) {
   const StructuredGrid& g = gas.grid();
-  std::vector<double> x, y, z;
+  std::vector<double> x, y, z; // the node coordinates (n + 1 per axis; small)
   for (int i = 0; i <= g.nx(); ++i) x.push_back(i * g.spacing().x());
   for (int j = 0; j <= g.ny(); ++j) y.push_back(j * g.spacing().y());
   for (int k = 0; k <= g.nz(); ++k) z.push_back(k * g.spacing().z());
-  std::vector<double> vel, p, k_, eps, phi, nut;
   const double rho = gas.gas().rho;
-  for (std::size_t c = 0; c < g.cells(); ++c) {
-    const GasSample s = gas.cell(c);
-    for (int a = 0; a < 3; ++a) vel.push_back(s.u[a]);
-    p.push_back(s.p);
-    k_.push_back(s.k);
-    eps.push_back(s.eps);
-    phi.push_back(s.phi_g);
-    nut.push_back(s.mu_t / rho);
-  }
-  std::vector<VtkArray> cd;
-  cd.push_back(VtkArray::floats("velocity", 3, std::move(vel)));
-  cd.push_back(VtkArray::floats("p", 1, std::move(p)));
-  cd.push_back(VtkArray::floats("k", 1, std::move(k_)));
-  cd.push_back(VtkArray::floats("epsilon", 1, std::move(eps)));
-  cd.push_back(VtkArray::floats("phi_g", 1, std::move(phi)));
-  cd.push_back(VtkArray::floats("nut", 1, std::move(nut)));
-  return vtr_text(x, y, z, cd);
+  write_vtr(out, x, y, z, [&](VtkArrayWriter& w) {
+    w.floats("velocity", 3, [&](std::size_t c, double* o) {
+      const Vec3 u = gas.cell(c).u;
+      for (int a = 0; a < 3; ++a) o[a] = u[a];
+    });
+    w.floats("p", 1, [&](std::size_t c, double* o) { *o = gas.cell(c).p; });
+    w.floats("k", 1, [&](std::size_t c, double* o) { *o = gas.cell(c).k; });
+    w.floats("epsilon", 1, [&](std::size_t c, double* o) { *o = gas.cell(c).eps; });
+    w.floats("phi_g", 1, [&](std::size_t c, double* o) { *o = gas.cell(c).phi_g; });
+    w.floats("nut", 1, [&](std::size_t c, double* o) { *o = gas.cell(c).mu_t / rho; });
+  });
 }
 
 /// summary.json of a run.
