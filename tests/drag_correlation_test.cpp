@@ -580,6 +580,24 @@ bool same_bits(const DragForce& a, const DragForce& b) {
   return same_bits(a.Sp, b.Sp) && same_bits(a.Su, b.Su);
 }
 
+// With FMA (e.g. -march=native) GCC's default -ffp-contract=fast may contract the same
+// expression differently in two instantiations (cylinder_drag's sums, CrossFlowDrag::Bound
+// inlined per element), so there the cylinder_drag comparison below is to round-off; the
+// project's builds (SSE2, no contraction) compare bits. -ffp-contract=off restores bits.
+#if defined(__FMA__)
+constexpr bool fma_contraction = true;
+#else
+constexpr bool fma_contraction = false;
+#endif
+bool same_or_round_off(const Vec3& a, const Vec3& b, double scale) {
+  return fma_contraction ? (a - b).norm() <= 1e-14 * scale : same_bits(a, b);
+}
+bool same_or_round_off(const DragForce& a, const DragForce& b, const Vec3& w) {
+  if (!fma_contraction) return same_bits(a, b);
+  const double F = a.force(w).norm();
+  return std::fabs(a.Sp - b.Sp) <= 1e-14 * a.Sp && (a.force(w) - b.force(w)).norm() <= 1e-14 * F;
+}
+
 /// The law without its bind_cylinder (cylinder_drag() then calls the unbound segment_force).
 template <DragLaw Law> struct NoBind {
   using Params = typename Law::Params;
@@ -697,9 +715,10 @@ TEST_CASE("cylinder_drag with bind_cylinder gives bitwise the same element force
         const Wrench Wb = cylinder_drag(law, ce, v, u, phi, air, out_bound);
         const Wrench Wf =
             cylinder_drag(NoBind<std::decay_t<decltype(law)>>{law}, ce, v, u, phi, air, out_free);
-        CHECK(same_bits(Wb.F, Wf.F));
-        CHECK(same_bits(Wb.M, Wf.M));
-        for (int i = 0; i < 10; ++i) CHECK(same_bits(out_bound[i], out_free[i]));
+        CHECK(same_or_round_off(Wb.F, Wf.F, Wb.F.norm()));
+        CHECK(same_or_round_off(Wb.M, Wf.M, Wb.M.norm() + Wb.F.norm() * sh.L));
+        for (int i = 0; i < 10; ++i)
+          CHECK(same_or_round_off(out_bound[i], out_free[i], u[i] - v[i]));
       };
       compare(HolzerSommerfeldDrag{});
       compare(CrossFlowDrag{});
