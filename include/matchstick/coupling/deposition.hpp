@@ -10,8 +10,9 @@
 // the element (its adjoint), which is what trilinear interpolation between cell centres is.
 // CompactCellWeights holds the same weights in 32 bytes (three fractions, the first cell, the
 // axes that step) for the workspace that carries them from the interpolation to the deposition.
-// Threads: CellOwner lets several workers deposit at once without a race and without changing a
-// bit of the sums (each worker adds into its own cells, in element order).
+// Threads: CellOwner (cell mod T) or CellRange (contiguous cells) lets several workers deposit at
+// once without a race and without changing a bit of the sums (each worker adds into its own
+// cells, in element order).
 //
 // Accumulated over the particle steps of one gas step (Δt_gas = N Δt):
 //   impulse_w[c]  = Σ_steps Σ_i w_ic F_i Δt      momentum the elements received [N s]
@@ -136,6 +137,14 @@ struct CellOwner {
   }
 };
 
+/// Cells [lo, hi) of one deposition worker (particle_pass.hpp balances the ranges by the number of
+/// elements): as with CellOwner every cell has one worker, which adds its contributions in
+/// element order, so the sums are bitwise those of one worker.
+struct CellRange {
+  std::size_t lo = 0, hi = 0;
+  bool operator()(std::size_t c) const noexcept { return c >= lo && c < hi; }
+};
+
 /// Trilinear interpolation of a cell-centred vector field at x (the adjoint of the deposition).
 inline Vec3 interpolate(const StructuredGrid& g, const std::vector<Vec3>& field,
                         const Vec3& x) noexcept {
@@ -181,9 +190,10 @@ struct CouplingAccumulator {
                      double dt) noexcept {
     deposit_force(cw, F_i, k_i, v_i, dt, CellOwner{});
   }
-  /// The same, into the cells `owns` (CellOwner) only.
+  /// The same, into the cells `owns` (CellOwner, CellRange: c ↦ bool) only.
+  template <class Owns>
   void deposit_force(const CellWeights& cw, const Vec3& F_i, double k_i, const Vec3& v_i, double dt,
-                     const CellOwner& owns) noexcept {
+                     const Owns& owns) noexcept {
     for (int m = 0; m < 8; ++m) {
       if (!owns(cw.cell[m])) continue;
       const double wdt = cw.w[m] * dt;

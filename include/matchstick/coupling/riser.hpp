@@ -41,6 +41,7 @@
 #include <matchstick/coupling/deposition.hpp>
 #include <matchstick/coupling/feed.hpp>
 #include <matchstick/coupling/models.hpp>
+#include <matchstick/coupling/particle_pass.hpp>
 #include <matchstick/coupling/phases.hpp>
 #include <matchstick/coupling/riser_config.hpp>
 #include <matchstick/coupling/riser_statistics.hpp>
@@ -182,24 +183,19 @@ public:
     const double dt = cfg_.dt;
     const bool coupled = gas_.has_value() && P_.size() > 0;
     if (coupled) {
-      {
-        ScopedTimer t(times_, PhaseTimes::interpolate);
-        interpolate_gas(grid_, u_g_cells_, phi_g_cells_, P_, ws_);
-      }
-      {
-        ScopedTimer t(times_, PhaseTimes::forces);
-        if (cfg_.pitching_torque_on())
-          element_forces(drag_, Gas{}, P_, ws_, PitchingExtra<MunkPitchingTorque>{{}, &P_, Gas{}});
-        else
-          element_forces(drag_, Gas{}, P_, ws_);
-      }
+      // interpolate gas → element forces → advance bodies, block by block (particle_pass.hpp)
+      const PassTimes pt =
+          cfg_.pitching_torque_on()
+              ? particle_pass(grid_, u_g_cells_, phi_g_cells_, drag_, Gas{}, P_, dt, ex_,
+                              PitchingExtra<MunkPitchingTorque>{{}, &P_, Gas{}})
+              : particle_pass(grid_, u_g_cells_, phi_g_cells_, drag_, Gas{}, P_, dt, ex_);
+      times_.seconds[PhaseTimes::interpolate] += pt.interpolate;
+      times_.seconds[PhaseTimes::forces] += pt.forces;
+      times_.seconds[PhaseTimes::advance] += pt.advance;
     } else {
-      ws_.resize(P_.size());
-      std::fill(ws_.wrench.begin(), ws_.wrench.end(), Wrench{});
-    }
-    {
       ScopedTimer t(times_, PhaseTimes::advance);
-      advance_bodies(P_, ws_.wrench, dt);
+      no_wrench_.assign(P_.size(), Wrench{});
+      advance_bodies(P_, no_wrench_, dt);
     }
     {
       ScopedTimer t(times_, PhaseTimes::collide);
@@ -207,7 +203,7 @@ public:
     }
     if (coupled) {
       ScopedTimer t(times_, PhaseTimes::deposit);
-      deposit_exchange(acc_, grid_, ws_, P_.size(), dt);
+      deposit_exchange(acc_, grid_, ex_, dt);
     } else if (gas_) {
       acc_.time += dt;
     }
@@ -244,7 +240,8 @@ public:
   const RiserCounters& counters() const noexcept { return counters_; }
   const PhaseTimes& times() const noexcept { return times_; }
   const CouplingAccumulator& accumulator() const noexcept { return acc_; }
-  const CouplingWorkspace& workspace() const noexcept { return ws_; }
+  /// Each element's exchange record of the last particle step (particle_pass.hpp).
+  const std::vector<ElementExchange>& exchange() const noexcept { return ex_; }
   const std::vector<double>& phi_g_cells() const noexcept { return phi_g_cells_; }
   const std::vector<Vec3>& u_g_cells() const noexcept { return u_g_cells_; }
   /// Gas momentum received from the particles over the run [N s] (= −Σ element drag impulse).
@@ -561,7 +558,8 @@ private:
   std::optional<KEpsilonGrid> gas_;
   CylinderParticles P_;
   std::vector<double> feed_time_;
-  CouplingWorkspace ws_;
+  std::vector<ElementExchange> ex_; // per element, from the particle pass to the deposition
+  std::vector<Wrench> no_wrench_;   // gas off: the bodies advance under gravity alone
   CouplingAccumulator acc_;
   std::vector<Vec3> u_g_cells_;
   std::vector<double> phi_g_cells_;

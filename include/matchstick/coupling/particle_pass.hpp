@@ -1,0 +1,235 @@
+// matchstick/coupling/particle_pass.hpp — the particle half of the coupled step in one pass:
+// interpolate_gas → element_forces → advance_bodies (phases.hpp, MODEL.md §7; Cai et al. 2016,
+// Section 2.2.4, Eqs. 4–8, 20–26) done block by block of particles instead of phase by phase over
+// the whole population, and deposit_exchange from what the pass kept.
+//
+// Why: the separate phases hand every element's centre, velocity, gas velocity, void fraction,
+// drag and weights (144 B) from one phase to the next through a population-sized workspace, so
+// each step streams it through memory several times and keeps it resident (1440 B per cylinder
+// of 10 elements, most of the 2 KB per particle budget), and each phase is its own parallel
+// region. Here a block of `block_particles` particles goes through the three phases with its
+// scratch in a per-thread buffer that stays in cache, one parallel region does all three, and
+// only what the deposition needs survives the pass (ElementExchange, 88 B per element).
+//
+// Same physics, same arithmetic: every value is computed by the same expressions in the same
+// order as by the phases (the element force F = Su + Sp (u_g − v) included), so the particles and
+// the accumulators are bitwise those of interpolate_gas + element_forces + advance_bodies +
+// deposit_exchange (tested), for any thread count (each block touches its own particles only;
+// the deposition is phases.hpp's cell-owner scheme).
+//
+// Timing: each thread times its three phases per block; PassTimes splits the region's wall time
+// in the proportions of the threads' summed phase times.
+#pragma once
+
+#include <matchstick/coupling/deposition.hpp>
+#include <matchstick/coupling/phases.hpp>
+#include <matchstick/drag_correlation.hpp>
+#include <matchstick/euler_rigid_body.hpp>
+#include <matchstick/grid.hpp>
+#include <matchstick/particles.hpp>
+#include <matchstick/types.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+namespace matchstick::coupling {
+
+/// What the deposition of one particle step needs of an element (88 B).
+struct ElementExchange {
+  CompactCellWeights cw; ///< CIC weights at the element centre (interpolation = deposition)
+  Vec3 F = Vec3::Zero(); ///< drag on the element, Su + Sp (u_g − v) [N]
+  double Sp = 0.0;       ///< implicit drag coefficient k_i [kg/s]
+  Vec3 v = Vec3::Zero(); ///< element velocity (Eq. 22) [m/s]
+};
+
+/// Wall seconds of the pass, split by phase.
+struct PassTimes {
+  double interpolate = 0.0, forces = 0.0, advance = 0.0;
+};
+
+inline constexpr std::size_t block_particles = 64; ///< particles per block of the pass
+
+namespace detail {
+/// Per-thread scratch of one block (≈ 80 KB: stays in L2).
+struct PassScratch {
+  std::array<Vec3, block_particles * n_elements> x{}, v{}, u_g{};
+  std::array<double, block_particles * n_elements> phi{};
+  std::array<DragForce, block_particles * n_elements> drag{};
+  std::array<CompactCellWeights, block_particles * n_elements> cw{};
+  std::array<Wrench, block_particles> wrench{};
+};
+} // namespace detail
+
+/// interpolate_gas + element_forces(law, gas, extra) + advance_bodies(dt, g) on every particle,
+/// keeping each element's exchange record in `ex` (resized to P.size() × n_elements).
+template <DragLaw Law, class Extra = NoExtraWrench>
+PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g_cells,
+                        const std::vector<double>& phi_g_cells, const Law& law, const Gas& gas,
+                        CylinderParticles& P, double dt, std::vector<ElementExchange>& ex,
+                        const Extra& extra = {}, const Vec3& g = gravity()) {
+  using clock = std::chrono::steady_clock;
+  ex.resize(P.size() * n_elements);
+  const long np = static_cast<long>(P.size());
+  const long nblocks =
+      (np + static_cast<long>(block_particles) - 1) / static_cast<long>(block_particles);
+  double t_phase[3] = {0.0, 0.0, 0.0};
+  const auto start = clock::now();
+  MATCHSTICK_OMP(omp parallel reduction(+ : t_phase[:3])) {
+    ElementGeometry geo;                       // one per thread
+    static thread_local detail::PassScratch s; // allocated once per thread
+    MATCHSTICK_OMP(omp for schedule(static))
+    for (long b = 0; b < nblocks; ++b) {
+      const std::size_t n0 = static_cast<std::size_t>(b) * block_particles;
+      const std::size_t n1 = std::min(P.size(), n0 + block_particles);
+      const auto t0 = clock::now();
+      // interpolate_gas
+      for (std::size_t n = n0; n < n1; ++n) {
+        const Cylinder& cyl = geo.of(P, n);
+        const Vec3 p = P.axis(n);
+        const Vec3 omega_w = P.omega_w(n);
+        for (int i = 0; i < n_elements; ++i) {
+          const std::size_t e = (n - n0) * n_elements + static_cast<std::size_t>(i);
+          s.x[e] = P.x_w[n] + cyl.a(i) * p;
+          s.v[e] = cyl.element_velocity(i, P.u_w[n], omega_w, p); // Eq. (22)
+          s.cw[e] = compact_cic_weights(grid, s.x[e]);
+          const CellWeights cw = expand(grid, s.cw[e]);
+          Vec3 u = Vec3::Zero();
+          double phi = 0.0;
+          for (int m = 0; m < 8; ++m) {
+            u += cw.w[m] * u_g_cells[cw.cell[m]];
+            phi += cw.w[m] * phi_g_cells[cw.cell[m]];
+          }
+          s.u_g[e] = u;
+          s.phi[e] = phi;
+        }
+      }
+      const auto t1 = clock::now();
+      // element_forces
+      for (std::size_t n = n0; n < n1; ++n) {
+        const Cylinder& cyl = geo.of(P, n);
+        const std::size_t e0 = (n - n0) * n_elements;
+        CylinderElements ce;
+        ce.d = P.d[n];
+        ce.L = P.L[n];
+        ce.p = P.axis(n);
+        ce.rho_s = P.mass[n].m / (0.25 * pi * P.d[n] * P.d[n] * P.L[n]);
+        ce.a = std::span<const double>(cyl.offsets());
+        ce.V = std::span<const double>(cyl.volumes());
+        ce.l = std::span<const double>(cyl.lengths());
+        Wrench& W = s.wrench[n - n0];
+        W = cylinder_drag(law, ce, std::span<const Vec3>(&s.v[e0], n_elements),
+                          std::span<const Vec3>(&s.u_g[e0], n_elements),
+                          std::span<const double>(&s.phi[e0], n_elements), gas,
+                          std::span<DragForce>(&s.drag[e0], n_elements));
+        Vec3 w_c = Vec3::Zero();
+        double V = 0.0;
+        for (int i = 0; i < n_elements; ++i) {
+          const std::size_t e = e0 + static_cast<std::size_t>(i);
+          w_c += cyl.V(i) * (s.u_g[e] - s.v[e]);
+          V += cyl.V(i);
+        }
+        W += extra(n, ce.p, Vec3(w_c / V), Vec3(W.F));
+        for (int i = 0; i < n_elements; ++i) {
+          const std::size_t e = e0 + static_cast<std::size_t>(i);
+          ElementExchange& x = ex[n * n_elements + static_cast<std::size_t>(i)];
+          x.cw = s.cw[e];
+          x.F = s.drag[e].force(s.u_g[e] - s.v[e]);
+          x.Sp = s.drag[e].Sp;
+          x.v = s.v[e];
+        }
+      }
+      const auto t2 = clock::now();
+      // advance_bodies: Eqs. (24)–(26)
+      for (std::size_t n = n0; n < n1; ++n) {
+        RigidBodyState st{P.x_w[n], P.u_w[n], P.q_wb[n], P.omega_b[n]};
+        EulerRigidBody<>::step(st, P.mass[n], dt, s.wrench[n - n0], g);
+        P.x_w[n] = st.x_w;
+        P.u_w[n] = st.u_w;
+        P.q_wb[n] = st.q_wb;
+        P.omega_b[n] = st.omega_b;
+      }
+      const auto t3 = clock::now();
+      t_phase[0] += std::chrono::duration<double>(t1 - t0).count();
+      t_phase[1] += std::chrono::duration<double>(t2 - t1).count();
+      t_phase[2] += std::chrono::duration<double>(t3 - t2).count();
+    }
+  }
+  const double wall = std::chrono::duration<double>(clock::now() - start).count();
+  const double sum = t_phase[0] + t_phase[1] + t_phase[2];
+  PassTimes t;
+  if (sum > 0.0) {
+    t.interpolate = wall * t_phase[0] / sum;
+    t.forces = wall * t_phase[1] / sum;
+    t.advance = wall * t_phase[2] / sum;
+  } else {
+    t.advance = wall;
+  }
+  return t;
+}
+
+/// deposit_exchange (phases.hpp) from the pass's records: each element's −F Δt, Sp Δt, Sp v Δt
+/// into the cells. With T workers each owns a contiguous range of cells holding about 1/T of
+/// the elements' first cells (CellRange; a dense bed in a few cells still splits) and walks the
+/// elements in order, skipping on the first-cell index alone those whose eight cells lie outside
+/// its range: every cell sums its contributions in element order, bitwise the serial sums for
+/// any T, and the arithmetic is shared out instead of repeated by every worker (phases.hpp's
+/// cell-parity owners each expand every element's weights).
+inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& grid,
+                             const std::vector<ElementExchange>& ex, double dt) {
+  const std::size_t ne = ex.size();
+  const std::size_t cells = grid.cells();
+  std::size_t T = 1;
+#if defined(_OPENMP)
+  T = std::min<std::size_t>(static_cast<std::size_t>(omp_get_max_threads()),
+                            std::max<std::size_t>(1, ne / min_elements_per_deposit_thread));
+#endif
+  if (T == 1) {
+    for (std::size_t e = 0; e < ne; ++e)
+      acc.deposit_force(expand(grid, ex[e].cw), ex[e].F, ex[e].Sp, ex[e].v, dt);
+    acc.time += dt;
+    return;
+  }
+  // the ranges: cumulative count of elements by first cell, cut at multiples of ne/T
+  static thread_local std::vector<std::size_t> bounds;
+  static thread_local std::vector<std::uint32_t> count;
+  count.assign(cells, 0);
+  for (std::size_t e = 0; e < ne; ++e) ++count[ex[e].cw.base];
+  bounds.assign(T + 1, cells);
+  bounds[0] = 0;
+  std::size_t cum = 0, t = 1;
+  for (std::size_t c = 0; c < cells && t < T; ++c) {
+    cum += count[c];
+    while (t < T && cum * T >= t * ne) bounds[t++] = c + 1;
+  }
+  // the largest index step from an element's first cell to its last (x, y and z neighbours)
+  const std::size_t reach =
+      1 + static_cast<std::size_t>(grid.nx()) +
+      static_cast<std::size_t>(grid.nx()) * static_cast<std::size_t>(grid.ny());
+  const std::size_t* b = bounds.data();
+  MATCHSTICK_OMP(omp parallel num_threads(static_cast<int>(T))) {
+    std::size_t w = 0;
+#if defined(_OPENMP)
+    w = static_cast<std::size_t>(omp_get_thread_num());
+#endif
+    const CellRange own{b[w], b[w + 1]};
+    if (own.lo < own.hi) {
+      for (std::size_t e = 0; e < ne; ++e) {
+        const std::size_t base = ex[e].cw.base;
+        if (base >= own.hi || base + reach < own.lo) continue;
+        acc.deposit_force(expand(grid, ex[e].cw), ex[e].F, ex[e].Sp, ex[e].v, dt, own);
+      }
+    }
+  }
+  acc.time += dt;
+}
+
+} // namespace matchstick::coupling
