@@ -37,25 +37,43 @@
 #include <vector>
 
 // ---- heap accounting: live bytes and their high-water mark, for the bounded-memory test ----
+// Replaces the global operator new/delete with malloc/free plus a count of malloc_usable_size
+// (glibc), so a pointer from any other allocator that reaches delete is still freed correctly.
+// Not under a sanitizer, which brings its own allocator: the test case then only warns.
+#if defined(__SANITIZE_ADDRESS__)
+#define MATCHSTICK_COUNT_HEAP 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+#define MATCHSTICK_COUNT_HEAP 0
+#endif
+#endif
+#if !defined(MATCHSTICK_COUNT_HEAP)
+#if defined(__GLIBC__)
+#define MATCHSTICK_COUNT_HEAP 1
+#else
+#define MATCHSTICK_COUNT_HEAP 0
+#endif
+#endif
+
 namespace {
 std::atomic<long long> g_live{0}, g_peak{0};
-constexpr std::size_t g_prefix = 16; // keeps the default new alignment (16 on x86-64/aarch64)
+} // namespace
+
+#if MATCHSTICK_COUNT_HEAP
+#include <malloc.h>
+namespace {
 void* counted_alloc(std::size_t n) {
-  void* p = std::malloc(n + g_prefix);
+  void* p = std::malloc(n == 0 ? 1 : n);
   if (!p) throw std::bad_alloc();
-  std::memcpy(p, &n, sizeof n);
-  const long long live = g_live += static_cast<long long>(n);
+  const long long live = g_live += static_cast<long long>(malloc_usable_size(p));
   long long peak = g_peak.load();
   while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {
   }
-  return static_cast<char*>(p) + g_prefix;
+  return p;
 }
-void counted_free(void* q) noexcept {
-  if (!q) return;
-  void* p = static_cast<char*>(q) - g_prefix;
-  std::size_t n = 0;
-  std::memcpy(&n, p, sizeof n);
-  g_live -= static_cast<long long>(n);
+void counted_free(void* p) noexcept {
+  if (!p) return;
+  g_live -= static_cast<long long>(malloc_usable_size(p));
   std::free(p);
 }
 } // namespace
@@ -65,6 +83,7 @@ void operator delete(void* p) noexcept { counted_free(p); }
 void operator delete[](void* p) noexcept { counted_free(p); }
 void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
 void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
+#endif
 
 using namespace matchstick;
 namespace fs = std::filesystem;
@@ -408,6 +427,10 @@ TEST_CASE("write_vtr: cell data in tuple order, x fastest; coordinate lengths ch
 
 TEST_CASE("writing a 20000-particle frame needs a fixed buffer, not copies of the arrays",
           "[io][vtk]") {
+  if (!MATCHSTICK_COUNT_HEAP) {
+    WARN("heap not counted in this build (sanitizer or not glibc): bound not checked");
+    return;
+  }
   const std::size_t N = 20000;
   const CylinderParticles P = random_particles(N, 5);
   CountingBuf sink;
