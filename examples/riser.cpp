@@ -415,7 +415,8 @@ int run_case(const RiserConfig& cfg, const fs::path& work, const std::string& re
     const std::int64_t s = r.counters().step;
     if (write_steps > 0 && s % write_steps == 0) write_frame();
     if (ckpt_steps > 0 && s % ckpt_steps == 0)
-      io::write_file_atomically(work / "checkpoint.bin", r.checkpoint_bytes());
+      io::write_file_atomically(work / "checkpoint.bin",
+                                [&r](std::ostream& o) { r.write_checkpoint(o); });
     report(false);
   }
   if (write_steps == 0 || r.counters().step % write_steps != 0) write_frame();

@@ -10,6 +10,7 @@
 #endif
 
 #include <cmath>
+#include <sstream>
 
 using namespace matchstick;
 using namespace matchstick::coupling;
@@ -104,6 +105,11 @@ TEST_CASE("checkpoint and restart continue bit-for-bit") {
       // the checkpoint holds the gas solver's state, not a history of every gas step: its size
       // does not grow with the run (the particle count is fixed in circulating mode)
       CHECK(a.checkpoint_bytes().size() == bytes.size());
+      // the streamed checkpoint is the same bytes (larger than its 64 KB buffer)
+      CHECK(bytes.size() > (1u << 16));
+      std::ostringstream streamed;
+      a.write_checkpoint(streamed);
+      CHECK(streamed.str() == a.checkpoint_bytes());
       // the streamed state hash is FNV-1a of the checkpoint's state bytes written for hashing
       ByteWriter w;
       w.put(std::uint64_t{1});

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -31,14 +32,17 @@ inline std::uint64_t fnv1a(const void* data, std::size_t n,
   return h;
 }
 
-/// Writes values as bytes into a buffer, or (hash_only) feeds them straight into the FNV-1a hash
-/// without storing them: hash() is then fnv1a() of the bytes the buffer would have held.
+/// Writes values as bytes into a buffer; or (hash_only) feeds them straight into the FNV-1a hash
+/// without storing them: hash() is then fnv1a() of the bytes the buffer would have held; or
+/// (ByteWriter(std::ostream&)) streams them to a sink through a 64 KB buffer — call flush() at
+/// the end; a failed stream throws std::runtime_error.
 class ByteWriter {
 public:
   struct HashOnly {};
   static constexpr HashOnly hash_only{};
   ByteWriter() = default;
   explicit ByteWriter(HashOnly) : hash_only_(true) {}
+  explicit ByteWriter(std::ostream& sink) : sink_(&sink) { buf_.reserve(stream_buffer); }
 
   template <class T>
   requires std::is_trivially_copyable_v<T>
@@ -70,16 +74,27 @@ public:
     for (const auto& x : a) put(x);
   }
   const std::string& bytes() const noexcept { return buf_; }
+  /// Stream mode: writes what is buffered to the sink (and checks the stream).
+  void flush() {
+    if (!sink_) return;
+    sink_->write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+    buf_.clear();
+    if (!*sink_) throw std::runtime_error("checkpoint: writing to the output stream failed");
+  }
   std::uint64_t hash() const noexcept { return hash_only_ ? h_ : fnv1a(buf_.data(), buf_.size()); }
 
 private:
   void append(const void* p, std::size_t n) {
-    if (hash_only_)
+    if (hash_only_) {
       h_ = fnv1a(p, n, h_);
-    else
-      buf_.append(static_cast<const char*>(p), n);
+      return;
+    }
+    buf_.append(static_cast<const char*>(p), n);
+    if (sink_ && buf_.size() >= stream_buffer) flush();
   }
+  static constexpr std::size_t stream_buffer = 1u << 16;
   bool hash_only_ = false;
+  std::ostream* sink_ = nullptr;
   std::uint64_t h_ = 14695981039346656037ull;
   std::string buf_;
 };

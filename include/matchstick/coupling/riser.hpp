@@ -57,6 +57,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -266,6 +267,14 @@ public:
     w.put(case_fingerprint());
     write_state(w, /*for_hash=*/false);
     return w.bytes();
+  }
+  /// The same bytes streamed to `out` (64 KB at a time: no copy of the state is built).
+  void write_checkpoint(std::ostream& out) const {
+    ByteWriter w(out);
+    w.put(std::uint64_t{0x4d41544348535432ull}); // "MATCHST2"
+    w.put(case_fingerprint());
+    write_state(w, /*for_hash=*/false);
+    w.flush();
   }
   /// Restores a checkpoint written by a run of the same case (the fingerprint must match).
   void restore(const std::string& bytes) {
