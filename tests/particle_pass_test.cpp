@@ -85,7 +85,7 @@ void check_same(const Law& law, const Extra& extra, std::uint64_t N) {
     REQUIRE(omp_get_max_threads() == T);
 #endif
     Population pop(N);
-    std::vector<ElementExchange> ex;
+    ElementExchanges ex;
     CouplingAccumulator acc;
     acc.resize(pop.grid.cells());
     for (int step = 0; step < 3; ++step) {
@@ -94,7 +94,7 @@ void check_same(const Law& law, const Extra& extra, std::uint64_t N) {
       CHECK(t.interpolate >= 0.0);
       CHECK(t.forces >= 0.0);
       CHECK(t.advance >= 0.0);
-      deposit_exchange(acc, pop.grid, ex, dt);
+      deposit_exchange(acc, pop.grid, ex, dt, static_cast<std::size_t>(T));
     }
     REQUIRE(ex.size() == ws.drag_el.size());
     bool same_state = true, same_exchange = true;
@@ -103,8 +103,9 @@ void check_same(const Law& law, const Extra& extra, std::uint64_t N) {
                    pop.P.q_wb[n].coeffs() == ref.P.q_wb[n].coeffs() &&
                    pop.P.omega_b[n] == ref.P.omega_b[n];
     for (std::size_t e = 0; e < ex.size(); ++e)
-      same_exchange = same_exchange && ex[e].F == ws.element_force(e) &&
-                      ex[e].Sp == ws.drag_el[e].Sp && ex[e].v == ws.v_el[e];
+      same_exchange = same_exchange && ex.el[e].F == ws.element_force(e) &&
+                      ex.el[e].Sp == ws.drag_el[e].Sp && ex.el[e].v == ws.v_el[e] &&
+                      ex.base[e] == ws.cw_el[e].base;
     CHECK(same_state);
     CHECK(same_exchange);
     CHECK(acc.impulse_w == acc_ref.impulse_w);
@@ -148,10 +149,12 @@ TEST_CASE("particle_pass is bitwise the separate phases, for 1, 2 and 3 threads"
 
 TEST_CASE("particle_pass with no particles does nothing", "[particle_pass]") {
   Population pop(0);
-  std::vector<ElementExchange> ex(5);
+  ElementExchanges ex;
+  ex.resize(5);
   const PassTimes t =
       particle_pass(pop.grid, pop.u_g, pop.phi_g, ElementForceForm<HolzerSommerfeldDrag>{}, Gas{},
                     pop.P, 1e-3, ex);
-  CHECK(ex.empty());
+  CHECK(ex.size() == 0);
+  CHECK(ex.base.empty());
   CHECK(t.interpolate == 0.0);
 }

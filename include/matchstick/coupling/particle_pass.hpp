@@ -43,12 +43,25 @@
 
 namespace matchstick::coupling {
 
-/// What the deposition of one particle step needs of an element (88 B).
+/// What the deposition of one particle step needs of an element (88 B; 92 with its first cell
+/// in ElementExchanges::base).
 struct ElementExchange {
   CompactCellWeights cw; ///< CIC weights at the element centre (interpolation = deposition)
   Vec3 F = Vec3::Zero(); ///< drag on the element, Su + Sp (u_g − v) [N]
   double Sp = 0.0;       ///< implicit drag coefficient k_i [kg/s]
   Vec3 v = Vec3::Zero(); ///< element velocity (Eq. 22) [m/s]
+};
+
+/// The records of one particle step, and each element's first cell on its own (4 B per element:
+/// the deposition's workers scan it to find their elements without streaming the records).
+struct ElementExchanges {
+  std::vector<ElementExchange> el;
+  std::vector<std::uint32_t> base; ///< = el[e].cw.base
+  void resize(std::size_t n) {
+    el.resize(n);
+    base.resize(n);
+  }
+  std::size_t size() const noexcept { return el.size(); }
 };
 
 /// Wall seconds of the pass, split by phase.
@@ -74,7 +87,7 @@ struct PassScratch {
 template <DragLaw Law, class Extra = NoExtraWrench>
 PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g_cells,
                         const std::vector<double>& phi_g_cells, const Law& law, const Gas& gas,
-                        CylinderParticles& P, double dt, std::vector<ElementExchange>& ex,
+                        CylinderParticles& P, double dt, ElementExchanges& ex,
                         const Extra& extra = {}, const Vec3& g = gravity()) {
   using clock = std::chrono::steady_clock;
   ex.resize(P.size() * n_elements);
@@ -140,7 +153,9 @@ PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g
         W += extra(n, ce.p, Vec3(w_c / V), Vec3(W.F));
         for (int i = 0; i < n_elements; ++i) {
           const std::size_t e = e0 + static_cast<std::size_t>(i);
-          ElementExchange& x = ex[n * n_elements + static_cast<std::size_t>(i)];
+          const std::size_t ge = n * n_elements + static_cast<std::size_t>(i);
+          ElementExchange& x = ex.el[ge];
+          ex.base[ge] = s.cw[e].base;
           x.cw = s.cw[e];
           x.F = s.drag[e].force(s.u_g[e] - s.v[e]);
           x.Sp = s.drag[e].Sp;
@@ -177,24 +192,34 @@ PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g
 }
 
 /// deposit_exchange (phases.hpp) from the pass's records: each element's −F Δt, Sp Δt, Sp v Δt
-/// into the cells. With T workers each owns a contiguous range of cells holding about 1/T of
+/// into the cells, by up to `max_workers` OpenMP threads (default 1: see below). With T workers
+/// each owns a contiguous range of cells holding about 1/T of
 /// the elements' first cells (CellRange; a dense bed in a few cells still splits) and walks the
 /// elements in order, skipping on the first-cell index alone those whose eight cells lie outside
 /// its range: every cell sums its contributions in element order, bitwise the serial sums for
 /// any T, and the arithmetic is shared out instead of repeated by every worker (phases.hpp's
 /// cell-parity owners each expand every element's weights).
+/// Why one worker by default: the deposition streams the records (88 B per element) through
+/// memory and scatters into three cell arrays; on the 2-core development machine it is bound by
+/// memory, not arithmetic, and two workers were no faster with the cylinders spread over the
+/// riser (852 against 887 µs per deposition of 50000 elements) and 2.4× slower with the bed on
+/// the distributor (2180 against 900 µs: most elements reach into one worker's cells, and the
+/// workers write the same few hot cache lines). The result does not depend on the choice.
 inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& grid,
-                             const std::vector<ElementExchange>& ex, double dt) {
+                             const ElementExchanges& ex, double dt, std::size_t max_workers = 1) {
   const std::size_t ne = ex.size();
   const std::size_t cells = grid.cells();
   std::size_t T = 1;
 #if defined(_OPENMP)
-  T = std::min<std::size_t>(static_cast<std::size_t>(omp_get_max_threads()),
-                            std::max<std::size_t>(1, ne / min_elements_per_deposit_thread));
+  T = std::min({static_cast<std::size_t>(omp_get_max_threads()),
+                std::max<std::size_t>(1, max_workers),
+                std::max<std::size_t>(1, ne / min_elements_per_deposit_thread)});
+#else
+  (void)max_workers;
 #endif
   if (T == 1) {
     for (std::size_t e = 0; e < ne; ++e)
-      acc.deposit_force(expand(grid, ex[e].cw), ex[e].F, ex[e].Sp, ex[e].v, dt);
+      acc.deposit_force(expand(grid, ex.el[e].cw), ex.el[e].F, ex.el[e].Sp, ex.el[e].v, dt);
     acc.time += dt;
     return;
   }
@@ -202,7 +227,8 @@ inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& gri
   static thread_local std::vector<std::size_t> bounds;
   static thread_local std::vector<std::uint32_t> count;
   count.assign(cells, 0);
-  for (std::size_t e = 0; e < ne; ++e) ++count[ex[e].cw.base];
+  const std::uint32_t* first = ex.base.data();
+  for (std::size_t e = 0; e < ne; ++e) ++count[first[e]];
   bounds.assign(T + 1, cells);
   bounds[0] = 0;
   std::size_t cum = 0, t = 1;
@@ -223,9 +249,10 @@ inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& gri
     const CellRange own{b[w], b[w + 1]};
     if (own.lo < own.hi) {
       for (std::size_t e = 0; e < ne; ++e) {
-        const std::size_t base = ex[e].cw.base;
+        const std::size_t base = first[e];
         if (base >= own.hi || base + reach < own.lo) continue;
-        acc.deposit_force(expand(grid, ex[e].cw), ex[e].F, ex[e].Sp, ex[e].v, dt, own);
+        const ElementExchange& x = ex.el[e];
+        acc.deposit_force(expand(grid, x.cw), x.F, x.Sp, x.v, dt, own);
       }
     }
   }
