@@ -63,6 +63,10 @@
 #include <variant>
 #include <vector>
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 namespace matchstick::coupling {
 
 /// Wall-clock seconds per named phase.
@@ -198,15 +202,35 @@ public:
       no_wrench_.assign(P_.size(), Wrench{});
       advance_bodies(P_, no_wrench_, dt);
     }
-    {
-      ScopedTimer t(times_, PhaseTimes::collide);
-      collide();
-    }
-    if (coupled) {
-      ScopedTimer t(times_, PhaseTimes::deposit);
-      deposit_exchange(acc_, grid_, ex_, dt);
-    } else if (gas_) {
-      acc_.time += dt;
+    // The collisions (particles, colliders, counters) and this step's deposition (the pass's
+    // records into the accumulators) touch disjoint data: with two or more threads they run side
+    // by side (each result is what it would be in sequence; their phase times then overlap).
+    bool overlap = false;
+#if defined(_OPENMP)
+    overlap = coupled && omp_get_max_threads() > 1;
+#endif
+    if (overlap) {
+      MATCHSTICK_OMP(omp parallel sections num_threads(2)) {
+        MATCHSTICK_OMP(omp section) {
+          ScopedTimer t(times_, PhaseTimes::collide);
+          collide();
+        }
+        MATCHSTICK_OMP(omp section) {
+          ScopedTimer t(times_, PhaseTimes::deposit);
+          deposit_exchange(acc_, grid_, ex_, dt);
+        }
+      }
+    } else {
+      {
+        ScopedTimer t(times_, PhaseTimes::collide);
+        collide();
+      }
+      if (coupled) {
+        ScopedTimer t(times_, PhaseTimes::deposit);
+        deposit_exchange(acc_, grid_, ex_, dt);
+      } else if (gas_) {
+        acc_.time += dt;
+      }
     }
     ++counters_.step;
     {
