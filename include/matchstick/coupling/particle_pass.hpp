@@ -11,8 +11,9 @@
 // scratch in a per-thread buffer that stays in cache, one parallel region does all three, and
 // only what the deposition needs survives the pass (ElementExchange, 88 B per element).
 //
-// Same physics, same arithmetic: every value is computed by the same expressions in the same
-// order as by the phases (the element force F = Su + Sp (u_g − v) included), so the particles and
+// Same physics, same arithmetic: the pass calls the phases' own per-particle functions
+// (interpolate_particle, particle_wrench, advance_particle; the element force is
+// CouplingWorkspace::element_force's F = Su + Sp (u_g − v)), so the particles and
 // the accumulators are bitwise those of interpolate_gas + element_forces + advance_bodies +
 // deposit_exchange (tested), for any thread count (each block touches its own particles only;
 // the deposition is phases.hpp's cell-owner scheme).
@@ -106,51 +107,16 @@ PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g
       const auto t0 = clock::now();
       // interpolate_gas
       for (std::size_t n = n0; n < n1; ++n) {
-        const Cylinder& cyl = geo.of(P, n);
-        const Vec3 p = P.axis(n);
-        const Vec3 omega_w = P.omega_w(n);
-        for (int i = 0; i < n_elements; ++i) {
-          const std::size_t e = (n - n0) * n_elements + static_cast<std::size_t>(i);
-          s.x[e] = P.x_w[n] + cyl.a(i) * p;
-          s.v[e] = cyl.element_velocity(i, P.u_w[n], omega_w, p); // Eq. (22)
-          s.cw[e] = compact_cic_weights(grid, s.x[e]);
-          const CellWeights cw = expand(grid, s.cw[e]);
-          Vec3 u = Vec3::Zero();
-          double phi = 0.0;
-          for (int m = 0; m < 8; ++m) {
-            u += cw.w[m] * u_g_cells[cw.cell[m]];
-            phi += cw.w[m] * phi_g_cells[cw.cell[m]];
-          }
-          s.u_g[e] = u;
-          s.phi[e] = phi;
-        }
+        const std::size_t e0 = (n - n0) * n_elements;
+        interpolate_particle(grid, u_g_cells, phi_g_cells, P, n, geo.of(P, n), &s.x[e0], &s.v[e0],
+                             &s.cw[e0], &s.u_g[e0], &s.phi[e0]);
       }
       const auto t1 = clock::now();
-      // element_forces
+      // element_forces, and what the deposition keeps
       for (std::size_t n = n0; n < n1; ++n) {
-        const Cylinder& cyl = geo.of(P, n);
         const std::size_t e0 = (n - n0) * n_elements;
-        CylinderElements ce;
-        ce.d = P.d[n];
-        ce.L = P.L[n];
-        ce.p = P.axis(n);
-        ce.rho_s = P.mass[n].m / (0.25 * pi * P.d[n] * P.d[n] * P.L[n]);
-        ce.a = std::span<const double>(cyl.offsets());
-        ce.V = std::span<const double>(cyl.volumes());
-        ce.l = std::span<const double>(cyl.lengths());
-        Wrench& W = s.wrench[n - n0];
-        W = cylinder_drag(law, ce, std::span<const Vec3>(&s.v[e0], n_elements),
-                          std::span<const Vec3>(&s.u_g[e0], n_elements),
-                          std::span<const double>(&s.phi[e0], n_elements), gas,
-                          std::span<DragForce>(&s.drag[e0], n_elements));
-        Vec3 w_c = Vec3::Zero();
-        double V = 0.0;
-        for (int i = 0; i < n_elements; ++i) {
-          const std::size_t e = e0 + static_cast<std::size_t>(i);
-          w_c += cyl.V(i) * (s.u_g[e] - s.v[e]);
-          V += cyl.V(i);
-        }
-        W += extra(n, ce.p, Vec3(w_c / V), Vec3(W.F));
+        s.wrench[n - n0] = particle_wrench(law, gas, P, n, geo.of(P, n), &s.v[e0], &s.u_g[e0],
+                                           &s.phi[e0], &s.drag[e0], extra);
         for (int i = 0; i < n_elements; ++i) {
           const std::size_t e = e0 + static_cast<std::size_t>(i);
           const std::size_t ge = n * n_elements + static_cast<std::size_t>(i);
@@ -164,14 +130,7 @@ PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g
       }
       const auto t2 = clock::now();
       // advance_bodies: Eqs. (24)–(26)
-      for (std::size_t n = n0; n < n1; ++n) {
-        RigidBodyState st{P.x_w[n], P.u_w[n], P.q_wb[n], P.omega_b[n]};
-        EulerRigidBody<>::step(st, P.mass[n], dt, s.wrench[n - n0], g);
-        P.x_w[n] = st.x_w;
-        P.u_w[n] = st.u_w;
-        P.q_wb[n] = st.q_wb;
-        P.omega_b[n] = st.omega_b;
-      }
+      for (std::size_t n = n0; n < n1; ++n) advance_particle(P, n, s.wrench[n - n0], dt, g);
       const auto t3 = clock::now();
       t_phase[0] += std::chrono::duration<double>(t1 - t0).count();
       t_phase[1] += std::chrono::duration<double>(t2 - t1).count();

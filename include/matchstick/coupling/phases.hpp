@@ -138,6 +138,31 @@ private:
   std::optional<Cylinder> cyl_;
 };
 
+/// Phase 1 for one particle n: its elements' centres x, velocities v (Eq. 22), CIC weights cw,
+/// and the gas velocity u_g and void fraction phi interpolated there (n_elements values each,
+/// written at the pointers). The phases and particle_pass.hpp share it.
+inline void interpolate_particle(const StructuredGrid& grid, const std::vector<Vec3>& u_g_cells,
+                                 const std::vector<double>& phi_g_cells, const CylinderParticles& P,
+                                 std::size_t n, const Cylinder& cyl, Vec3* x, Vec3* v,
+                                 CompactCellWeights* cw_el, Vec3* u_g, double* phi_g) noexcept {
+  const Vec3 p = P.axis(n);
+  const Vec3 omega_w = P.omega_w(n);
+  for (int i = 0; i < n_elements; ++i) {
+    x[i] = P.x_w[n] + cyl.a(i) * p;
+    v[i] = cyl.element_velocity(i, P.u_w[n], omega_w, p); // Eq. (22)
+    cw_el[i] = compact_cic_weights(grid, x[i]);
+    const CellWeights cw = expand(grid, cw_el[i]);
+    Vec3 u = Vec3::Zero();
+    double phi = 0.0;
+    for (int m = 0; m < 8; ++m) {
+      u += cw.w[m] * u_g_cells[cw.cell[m]];
+      phi += cw.w[m] * phi_g_cells[cw.cell[m]];
+    }
+    u_g[i] = u;
+    phi_g[i] = phi;
+  }
+}
+
 /// Phase 1: element centres and velocities, gas velocity and void fraction at the elements.
 inline void interpolate_gas(const StructuredGrid& grid, const std::vector<Vec3>& u_g_cells,
                             const std::vector<double>& phi_g_cells, const CylinderParticles& P,
@@ -149,24 +174,9 @@ inline void interpolate_gas(const StructuredGrid& grid, const std::vector<Vec3>&
 MATCHSTICK_OMP(omp for schedule(static))
 for (long ln = 0; ln < np; ++ln) {
   const auto n = static_cast<std::size_t>(ln);
-  const Cylinder& cyl = geo.of(P, n);
-  const Vec3 p = P.axis(n);
-  const Vec3 omega_w = P.omega_w(n);
-  for (int i = 0; i < n_elements; ++i) {
-    const std::size_t e = n * n_elements + static_cast<std::size_t>(i);
-    ws.x_el[e] = P.x_w[n] + cyl.a(i) * p;
-    ws.v_el[e] = cyl.element_velocity(i, P.u_w[n], omega_w, p); // Eq. (22)
-    ws.cw_el[e] = compact_cic_weights(grid, ws.x_el[e]);
-    const CellWeights cw = expand(grid, ws.cw_el[e]);
-    Vec3 u = Vec3::Zero();
-    double phi = 0.0;
-    for (int m = 0; m < 8; ++m) {
-      u += cw.w[m] * u_g_cells[cw.cell[m]];
-      phi += cw.w[m] * phi_g_cells[cw.cell[m]];
-    }
-    ws.u_g_el[e] = u;
-    ws.phi_g_el[e] = phi;
-  }
+  const std::size_t e0 = n * n_elements;
+  interpolate_particle(grid, u_g_cells, phi_g_cells, P, n, geo.of(P, n), &ws.x_el[e0], &ws.v_el[e0],
+                       &ws.cw_el[e0], &ws.u_g_el[e0], &ws.phi_g_el[e0]);
 }
   }
 }
@@ -201,6 +211,35 @@ template <PitchingTorqueModel T> struct PitchingExtra {
   }
 };
 
+/// Phase 2 for one particle n: the drag on its elements (out, n_elements values) from their
+/// velocities v, gas velocities u_g and void fractions phi_g, and the particle's wrench about the
+/// centroid plus extra(n, p, w_c, F). The phases and particle_pass.hpp share it.
+template <DragLaw Law, class Extra>
+Wrench particle_wrench(const Law& law, const Gas& gas, const CylinderParticles& P, std::size_t n,
+                       const Cylinder& cyl, const Vec3* v, const Vec3* u_g, const double* phi_g,
+                       DragForce* out, const Extra& extra) noexcept {
+  CylinderElements ce;
+  ce.d = P.d[n];
+  ce.L = P.L[n];
+  ce.p = P.axis(n);
+  ce.rho_s = P.mass[n].m / (0.25 * pi * P.d[n] * P.d[n] * P.L[n]);
+  ce.a = std::span<const double>(cyl.offsets());
+  ce.V = std::span<const double>(cyl.volumes());
+  ce.l = std::span<const double>(cyl.lengths());
+  Wrench W = cylinder_drag(
+      law, ce, std::span<const Vec3>(v, n_elements), std::span<const Vec3>(u_g, n_elements),
+      std::span<const double>(phi_g, n_elements), gas, std::span<DragForce>(out, n_elements));
+  // the slip at the centroid (volume weighted) for the extra wrench
+  Vec3 w_c = Vec3::Zero();
+  double V = 0.0;
+  for (int i = 0; i < n_elements; ++i) {
+    w_c += cyl.V(i) * (u_g[i] - v[i]);
+    V += cyl.V(i);
+  }
+  W += extra(n, ce.p, Vec3(w_c / V), Vec3(W.F));
+  return W;
+}
+
 template <DragLaw Law, class Extra = NoExtraWrench>
 void element_forces(const Law& law, const Gas& gas, const CylinderParticles& P,
                     CouplingWorkspace& ws, const Extra& extra = {}) {
@@ -210,31 +249,22 @@ void element_forces(const Law& law, const Gas& gas, const CylinderParticles& P,
 MATCHSTICK_OMP(omp for schedule(static))
 for (long ln = 0; ln < np; ++ln) {
   const auto n = static_cast<std::size_t>(ln);
-  const Cylinder& cyl = geo.of(P, n);
   const std::size_t e0 = n * n_elements;
-  CylinderElements ce;
-  ce.d = P.d[n];
-  ce.L = P.L[n];
-  ce.p = P.axis(n);
-  ce.rho_s = P.mass[n].m / (0.25 * pi * P.d[n] * P.d[n] * P.L[n]);
-  ce.a = std::span<const double>(cyl.offsets());
-  ce.V = std::span<const double>(cyl.volumes());
-  ce.l = std::span<const double>(cyl.lengths());
-  ws.wrench[n] = cylinder_drag(law, ce, std::span<const Vec3>(&ws.v_el[e0], n_elements),
-                               std::span<const Vec3>(&ws.u_g_el[e0], n_elements),
-                               std::span<const double>(&ws.phi_g_el[e0], n_elements), gas,
-                               std::span<DragForce>(&ws.drag_el[e0], n_elements));
-  // the slip at the centroid (volume weighted) for the extra wrench
-  Vec3 w_c = Vec3::Zero();
-  double V = 0.0;
-  for (int i = 0; i < n_elements; ++i) {
-    w_c += cyl.V(i) * (ws.u_g_el[e0 + static_cast<std::size_t>(i)] -
-                       ws.v_el[e0 + static_cast<std::size_t>(i)]);
-    V += cyl.V(i);
-  }
-  ws.wrench[n] += extra(n, ce.p, Vec3(w_c / V), Vec3(ws.wrench[n].F));
+  ws.wrench[n] = particle_wrench(law, gas, P, n, geo.of(P, n), &ws.v_el[e0], &ws.u_g_el[e0],
+                                 &ws.phi_g_el[e0], &ws.drag_el[e0], extra);
 }
   }
+}
+
+/// Phase 3 for one particle n: Eqs. (24)–(26), RK4 with the wrench W held over Δt.
+inline void advance_particle(CylinderParticles& P, std::size_t n, const Wrench& W, double dt,
+                             const Vec3& g) noexcept {
+  RigidBodyState s{P.x_w[n], P.u_w[n], P.q_wb[n], P.omega_b[n]};
+  EulerRigidBody<>::step(s, P.mass[n], dt, W, g);
+  P.x_w[n] = s.x_w;
+  P.u_w[n] = s.u_w;
+  P.q_wb[n] = s.q_wb;
+  P.omega_b[n] = s.omega_b;
 }
 
 /// Phase 3: Eqs. (24)–(26), RK4 with the wrench held over Δt.
@@ -244,12 +274,7 @@ inline void advance_bodies(CylinderParticles& P, const std::vector<Wrench>& wren
 MATCHSTICK_OMP(omp parallel for schedule(static))
 for (long ln = 0; ln < np; ++ln) {
   const auto n = static_cast<std::size_t>(ln);
-  RigidBodyState s{P.x_w[n], P.u_w[n], P.q_wb[n], P.omega_b[n]};
-  EulerRigidBody<>::step(s, P.mass[n], dt, wrench[n], g);
-  P.x_w[n] = s.x_w;
-  P.u_w[n] = s.u_w;
-  P.q_wb[n] = s.q_wb;
-  P.omega_b[n] = s.omega_b;
+  advance_particle(P, n, wrench[n], dt, g);
 }
 }
 
