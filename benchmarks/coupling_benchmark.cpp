@@ -232,29 +232,6 @@ void BM_DepositVolume(benchmark::State& st) {
 }
 BENCHMARK(BM_DepositVolume)->Arg(0)->Arg(1);
 
-/// A wrapper without bind_cylinder (the shape-only work on every call, as before it was
-/// forwarded): Law a drag law or a pitching-torque model.
-template <class Law> struct NoBind {
-  using Params = typename Law::Params;
-  static constexpr DragScope scope = Law::scope;
-  Law law{};
-  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
-                          const Gas& gas) const noexcept {
-    return law.segment_force(seg, w, phi_g, gas);
-  }
-  double drag_coefficient(const DragSegment& seg, const Vec3& w, const Gas& gas) const noexcept {
-    return law.drag_coefficient(seg, w, gas);
-  }
-  double reference_area(const DragSegment& seg, const Vec3& w) const noexcept {
-    return law.reference_area(seg, w);
-  }
-};
-struct MunkNoBind {
-  using Params = MunkPitchingTorque::Params;
-  MunkPitchingTorque model{};
-  Vec3 torque(const PitchingInput& in) const noexcept { return model.torque(in); }
-};
-
 /// Phase 2 as the riser calls it for the sound model: Hölzer–Sommerfeld drag on every element
 /// (ElementForceForm) and the Munk pitching couple, per element (×10 for per cylinder).
 /// Argument 0: the library as it is (bind_cylinder forwarded; the shape numbers cached per
@@ -269,7 +246,7 @@ void BM_ElementForces(benchmark::State& st) {
                      PitchingExtra<MunkPitchingTorque>{{}, &s.P, gas});
     else
       element_forces(ElementForceForm<NoBind<HolzerSommerfeldDrag>>{}, gas, s.P, ws,
-                     PitchingExtra<MunkNoBind>{{}, &s.P, gas});
+                     PitchingExtra<NoBindTorque<MunkPitchingTorque>>{{}, &s.P, gas});
     benchmark::DoNotOptimize(ws.wrench.data());
     benchmark::ClobberMemory();
   }

@@ -97,24 +97,6 @@ BENCHMARK_TEMPLATE(BM_CylinderDrag, SchillerNaumannDrag);
 BENCHMARK_TEMPLATE(BM_CylinderDrag, FanDrag);
 BENCHMARK_TEMPLATE(BM_CylinderDrag, CrossFlowDrag);
 
-/// A law without bind_cylinder: cylinder_drag() then calls the law's own segment_force, which
-/// does the shape-only work on every call (what the riser did before bind_cylinder was forwarded).
-template <DragLaw Law> struct NoBind {
-  using Params = typename Law::Params;
-  static constexpr DragScope scope = Law::scope;
-  Law law{};
-  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
-                          const Gas& gas) const noexcept {
-    return law.segment_force(seg, w, phi_g, gas);
-  }
-  double drag_coefficient(const DragSegment& seg, const Vec3& w, const Gas& gas) const noexcept {
-    return law.drag_coefficient(seg, w, gas);
-  }
-  double reference_area(const DragSegment& seg, const Vec3& w) const noexcept {
-    return law.reference_area(seg, w);
-  }
-};
-
 /// d, L per cylinder from memory (argument 0: all RT 6; 1: RT 6 and RT 6.5 alternating).
 struct Shapes {
   static constexpr double L2 = 6.5 * d;

@@ -598,23 +598,6 @@ bool same_or_round_off(const DragForce& a, const DragForce& b, const Vec3& w) {
   return std::fabs(a.Sp - b.Sp) <= 1e-14 * a.Sp && (a.force(w) - b.force(w)).norm() <= 1e-14 * F;
 }
 
-/// The law without its bind_cylinder (cylinder_drag() then calls the unbound segment_force).
-template <DragLaw Law> struct NoBind {
-  using Params = typename Law::Params;
-  static constexpr DragScope scope = Law::scope;
-  Law law{};
-  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
-                          const Gas& gas) const noexcept {
-    return law.segment_force(seg, w, phi_g, gas);
-  }
-  double drag_coefficient(const DragSegment& seg, const Vec3& w, const Gas& gas) const noexcept {
-    return law.drag_coefficient(seg, w, gas);
-  }
-  double reference_area(const DragSegment& seg, const Vec3& w) const noexcept {
-    return law.reference_area(seg, w);
-  }
-};
-
 /// x, hidden from the optimiser: GCC evaluates cbrt/pow/log10 of compile-time constants with
 /// MPFR (correctly rounded), which can differ by an ulp from the run-time libm, so a bitwise
 /// comparison must feed both paths run-time values (as the riser does: d, L from memory).

@@ -125,27 +125,6 @@ TEST_CASE("the pitching torque adds a couple, not a force, and turns the axis br
 }
 
 namespace {
-/// The law without bind_cylinder (what ElementForceForm forwarded before: nothing).
-template <DragLaw Law> struct NoBind {
-  using Params = typename Law::Params;
-  static constexpr DragScope scope = Law::scope;
-  Law law{};
-  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
-                          const Gas& gas) const noexcept {
-    return law.segment_force(seg, w, phi_g, gas);
-  }
-  double drag_coefficient(const DragSegment& seg, const Vec3& w, const Gas& gas) const noexcept {
-    return law.drag_coefficient(seg, w, gas);
-  }
-  double reference_area(const DragSegment& seg, const Vec3& w) const noexcept {
-    return law.reference_area(seg, w);
-  }
-};
-struct MunkNoBind {
-  using Params = MunkPitchingTorque::Params;
-  MunkPitchingTorque model{};
-  Vec3 torque(const PitchingInput& in) const noexcept { return model.torque(in); }
-};
 bool same_bits(const Vec3& a, const Vec3& b) {
   for (int k = 0; k < 3; ++k)
     if (std::bit_cast<std::uint64_t>(a[k]) != std::bit_cast<std::uint64_t>(b[k])) return false;
@@ -191,7 +170,7 @@ TEST_CASE("element forces with the laws bound per cylinder are bitwise the unbou
       element_forces(ElementForceForm<HolzerSommerfeldDrag>{{}, printed}, Gas{}, t.P, a,
                      PitchingExtra<MunkPitchingTorque>{{}, &t.P, Gas{}});
       element_forces(ElementForceForm<NoBind<HolzerSommerfeldDrag>>{{}, printed}, Gas{}, t.P, b,
-                     PitchingExtra<MunkNoBind>{{}, &t.P, Gas{}});
+                     PitchingExtra<NoBindTorque<MunkPitchingTorque>>{{}, &t.P, Gas{}});
       compare("Hölzer–Sommerfeld + Munk");
       element_forces(ElementForceForm<CrossFlowDrag>{{}, printed}, Gas{}, t.P, a);
       element_forces(ElementForceForm<NoBind<CrossFlowDrag>>{{}, printed}, Gas{}, t.P, b);

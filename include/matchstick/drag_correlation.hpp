@@ -190,6 +190,25 @@ concept DragLaw = requires(const D& law, const DragSegment& seg, const Vec3& w, 
   noexcept->std::convertible_to<double>;
 };
 
+/// A law with its optional bind_cylinder hidden: cylinder_drag() then calls the law's own
+/// segment_force, which does the shape-only work on every call. The forces are bitwise the bound
+/// law's (tested); for comparing the two in tests and benchmarks.
+template <DragLaw Law> struct NoBind {
+  using Params = typename Law::Params;
+  static constexpr DragScope scope = Law::scope;
+  Law law{};
+  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
+                          const Gas& gas) const noexcept {
+    return law.segment_force(seg, w, phi_g, gas);
+  }
+  double drag_coefficient(const DragSegment& seg, const Vec3& w, const Gas& gas) const noexcept {
+    return law.drag_coefficient(seg, w, gas);
+  }
+  double reference_area(const DragSegment& seg, const Vec3& w) const noexcept {
+    return law.reference_area(seg, w);
+  }
+};
+
 // --------------------------------------------------------------- momentum exchange, Eq. (5) --
 
 /// Eq. (5) options.

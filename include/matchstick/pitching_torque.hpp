@@ -73,6 +73,14 @@ concept PitchingTorqueModel = requires(const T& t, const PitchingInput& in) {
   noexcept->std::same_as<Vec3>;
 };
 
+/// A torque model with its optional bind_cylinder hidden (the shape-only work on every call;
+/// bitwise the bound model's torque): for comparing the two in tests and benchmarks.
+template <PitchingTorqueModel M> struct NoBindTorque {
+  using Params = typename M::Params;
+  M model{};
+  Vec3 torque(const PitchingInput& in) const noexcept { return model.torque(in); }
+};
+
 /// The paper's model: no shape-induced torque.
 struct NoPitchingTorque {
   struct Params {};
