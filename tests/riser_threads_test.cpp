@@ -11,6 +11,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "threads_support.hpp"
+
 #if defined(_OPENMP)
 #include <omp.h>
 #endif
@@ -23,17 +25,8 @@ using namespace matchstick::coupling;
 
 namespace {
 
-void set_threads(int t) {
-#if defined(_OPENMP)
-  omp_set_num_threads(t);
-#else
-  (void)t;
-#endif
-}
-
-struct ThreadsGuard {
-  ~ThreadsGuard() { set_threads(1); }
-};
+using threads_test::set_threads;
+using threads_test::ThreadsGuard;
 
 /// 3000 cylinders over the whole riser, 200 of them pressed against the walls.
 struct Population {

@@ -65,12 +65,15 @@ template <DragLaw Law> struct ElementForceForm {
   static constexpr DragScope scope = Law::scope;
   Law law{};
   bool printed = false;
-  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
-                          const Gas& gas) const noexcept {
-    const DragForce f = law.segment_force(seg, w, phi_g, gas);
+  /// The form applied to a law's force: as it is (sound), or × φs (printed).
+  static DragForce form(const DragForce& f, double phi_g, bool printed) noexcept {
     if (!printed) return f;
     const double phi_s = std::clamp(1.0 - phi_g, 0.0, 1.0);
     return {phi_s * f.Su, phi_s * f.Sp};
+  }
+  DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
+                          const Gas& gas) const noexcept {
+    return form(law.segment_force(seg, w, phi_g, gas), phi_g, printed);
   }
   double drag_coefficient(const DragSegment& seg, const Vec3& w, const Gas& gas) const noexcept {
     return law.drag_coefficient(seg, w, gas);
@@ -85,10 +88,7 @@ template <DragLaw Law> struct ElementForceForm {
     bool printed = false;
     DragForce segment_force(const DragSegment& seg, const Vec3& w, double phi_g,
                             const Gas& gas) const noexcept {
-      const DragForce f = law.segment_force(seg, w, phi_g, gas);
-      if (!printed) return f;
-      const double phi_s = std::clamp(1.0 - phi_g, 0.0, 1.0);
-      return {phi_s * f.Su, phi_s * f.Sp};
+      return form(law.segment_force(seg, w, phi_g, gas), phi_g, printed);
     }
   };
   /// Forwards the law's optional bind_cylinder (drag_correlation.hpp), so that cylinder_drag()
