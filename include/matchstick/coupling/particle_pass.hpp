@@ -16,7 +16,7 @@
 // CouplingWorkspace::element_force's F = Su + Sp (u_g − v)), so the particles and
 // the accumulators are bitwise those of interpolate_gas + element_forces + advance_bodies +
 // deposit_exchange (tested), for any thread count (each block touches its own particles only;
-// the deposition is phases.hpp's cell-owner scheme).
+// the deposition below gives every cell one worker, which adds in element order).
 //
 // Timing: each thread times its three phases per block; PassTimes splits the region's wall time
 // in the proportions of the threads' summed phase times.

@@ -4,7 +4,8 @@
 // The loop (MODEL.md §7):
 //   (i)   the gas alone to a steady state (φg = 1, no sources);
 //   (ii)  N particle steps of Δt (default 10 × 1 ms), each: interpolate gas → element forces →
-//         advance bodies → wall and particle collisions → deposit the exchange → exits/feed;
+//         advance bodies (one blocked pass, particle_pass.hpp) → wall and particle collisions
+//         and deposit the exchange (side by side with two or more threads) → exits/feed;
 //   (iii) deposit φg (and the accumulated f_sg, K_sg, v̄_s) on the grid, form I_k, I_ε;
 //   (iv)  advance the gas by N Δt with these sources; (v) repeat (ii).
 // Momentum exchange is explicit over the gas step: the gas receives exactly −(the momentum the
