@@ -373,6 +373,34 @@ TEST_CASE("A force concentrated in one layer of cells is balanced in that layer 
       }
     }
   }
+  SECTION("a lateral force in the +x wall column, and across a duct one cell wide") {
+    // periodic along z (a fixed-pressure outlet could not carry the lateral pressure step),
+    // k–ε with wall functions
+    KEpsilonParams p;
+    p.axial = AxialBoundary::periodic;
+    p.inlet.U = U;
+    for (const int nx : {4, 1}) {
+      CAPTURE(nx);
+      const StructuredGrid g(nx, 3, 10, 0.1 * nx, 0.3, 1.0);
+      KEpsilonGrid gas(g, Gas{}, p);
+      for (int k = 0; k < g.nz(); ++k)
+        for (int j = 0; j < g.ny(); ++j)
+          gas.f_sg_explicit()(0, static_cast<Eigen::Index>(g.index(nx - 1, j, k))) = f;
+      REQUIRE(gas.solve_steady().converged);
+      constexpr double tol = 1e-6; // × U, as above (no flux crosses the side: u_x = 0)
+      double ux = 0.0;
+      for (std::size_t c = 0; c < g.cells(); ++c) ux = std::max(ux, std::abs(gas.velocity(c).x()));
+      CHECK(ux < tol * U);
+      // the boundary column's pressure slope is the force: f < 0 pushes towards −x, so p rises
+      // towards −x, by |f| h/2 from the column's centre to its −x face and flat beyond
+      const std::size_t c = g.index(nx - 1, 1, 5);
+      if (nx > 1) {
+        const std::size_t w = g.index(nx - 2, 1, 5);
+        CHECK(gas.p()[static_cast<Eigen::Index>(w)] - gas.p()[static_cast<Eigen::Index>(c)] ==
+              Approx(-0.5 * f * g.spacing().x()).epsilon(1e-6));
+      }
+    }
+  }
   SECTION("the paper's riser with walls and k–ε, the force in the bottom layer") {
     const StructuredGrid g; // 5 × 5 × 30
     KEpsilonGrid gas(g);

@@ -105,6 +105,26 @@ void check_same(const Law& law, const Extra& extra, std::uint64_t N) {
     CHECK(acc.K_dt == acc_ref.K_dt);
     CHECK(acc.Kv_dt == acc_ref.Kv_dt);
     CHECK(acc.time == acc_ref.time);
+#if defined(_OPENMP)
+    // called where OpenMP gives it a smaller team than it asks for (nested in a parallel region,
+    // as Riser::step's sections do): every cell range is still deposited, bitwise the same
+    if (T > 1) {
+      CouplingAccumulator nested;
+      nested.resize(pop.grid.cells());
+      Population again(N);
+      ElementExchanges ex2;
+      for (int step = 0; step < 3; ++step) {
+        particle_pass(again.grid, again.u_g, again.phi_g, law, Gas{}, again.P, dt, ex2,
+                      extra.bind(again.P));
+#pragma omp parallel num_threads(2)
+#pragma omp single
+        deposit_exchange(nested, again.grid, ex2, dt, static_cast<std::size_t>(T));
+      }
+      CHECK(nested.impulse_w == acc_ref.impulse_w);
+      CHECK(nested.K_dt == acc_ref.K_dt);
+      CHECK(nested.Kv_dt == acc_ref.Kv_dt);
+    }
+#endif
     // and the step did something: the drag moved the momentum of the population
     CHECK(pop.P.u_w[0] != Population(N).P.u_w[0]);
   }

@@ -902,6 +902,7 @@ private:
   /// J. Comput. Phys. 221, 524), i.e. within each cell the force is balanced by its own slope g:
   ///   interior   p_f = ½ (q_L + q_R) + (h/4)(g_L − g_R)     (L, R: − and + side cells)
   ///   boundary   p_b = 1.5 q_P − 0.5 q_opp ± (h/4)(g_P − g_opp)   (+ on a + side face)
+  ///   one cell across (no interior opposite neighbour): p_b = q_P ± (h/2) g_P
   /// With g = 0 both reduce to the plain rule. Without it a force concentrated in one cell (a
   /// dense layer of particles) is balanced by a Gauss gradient that spreads it ¼–½–¼ over three
   /// cells, and the cell velocities differ from the face fluxes by O(f V/a_P) (27 % for the
@@ -922,7 +923,13 @@ private:
     }
     if (nb.kind == outlet) return 0.0;
     const Nb& opp = nbr(c, f ^ 1);
-    if (!(opp.kind == interior && opp.cell != i)) return q[i];
+    if (!(opp.kind == interior && opp.cell != i)) {
+      // one cell across (both faces boundaries): no slope to extrapolate; weighted, the cell's own
+      // force slope, so that a force across a single cell is balanced there too
+      if (!weighted) return q[i];
+      const double half = 2.0 * h4 * force_gradient(i, a);
+      return plus ? q[i] + half : q[i] - half;
+    }
     const double lin = 1.5 * q[i] - 0.5 * q[opp.cell];
     if (!weighted) return lin;
     const double d = force_gradient(i, a) - force_gradient(opp.cell, a);

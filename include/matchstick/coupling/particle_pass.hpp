@@ -201,12 +201,16 @@ inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& gri
       static_cast<std::size_t>(grid.nx()) * static_cast<std::size_t>(grid.ny());
   const std::size_t* b = bounds.data();
   MATCHSTICK_OMP(omp parallel num_threads(static_cast<int>(T))) {
-    std::size_t w = 0;
+    // the team may be smaller than T (nested in another parallel region, OMP_DYNAMIC, a thread
+    // limit): each member takes every nt-th range, so every range is still done, by one thread
+    std::size_t tid = 0, nt = 1;
 #if defined(_OPENMP)
-    w = static_cast<std::size_t>(omp_get_thread_num());
+    tid = static_cast<std::size_t>(omp_get_thread_num());
+    nt = static_cast<std::size_t>(omp_get_num_threads());
 #endif
-    const CellRange own{b[w], b[w + 1]};
-    if (own.lo < own.hi) {
+    for (std::size_t w = tid; w < T; w += nt) {
+      const CellRange own{b[w], b[w + 1]};
+      if (!(own.lo < own.hi)) continue;
       for (std::size_t e = 0; e < ne; ++e) {
         const std::size_t base = first[e];
         if (base >= own.hi || base + reach < own.lo) continue;

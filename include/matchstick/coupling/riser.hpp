@@ -57,6 +57,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -211,16 +212,28 @@ public:
     overlap = coupled && omp_get_max_threads() > 1;
 #endif
     if (overlap) {
+      // an exception must not leave an OpenMP section (std::terminate): carried out, rethrown
+      std::exception_ptr err[2];
       MATCHSTICK_OMP(omp parallel sections num_threads(2)) {
         MATCHSTICK_OMP(omp section) {
-          ScopedTimer t(times_, PhaseTimes::collide);
-          collide();
+          try {
+            ScopedTimer t(times_, PhaseTimes::collide);
+            collide();
+          } catch (...) {
+            err[0] = std::current_exception();
+          }
         }
         MATCHSTICK_OMP(omp section) {
-          ScopedTimer t(times_, PhaseTimes::deposit);
-          deposit_exchange(acc_, grid_, ex_, dt);
+          try {
+            ScopedTimer t(times_, PhaseTimes::deposit);
+            deposit_exchange(acc_, grid_, ex_, dt);
+          } catch (...) {
+            err[1] = std::current_exception();
+          }
         }
       }
+      for (const auto& e : err)
+        if (e) std::rethrow_exception(e);
     } else {
       {
         ScopedTimer t(times_, PhaseTimes::collide);
