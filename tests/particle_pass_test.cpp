@@ -78,7 +78,7 @@ void check_same(const Law& law, const Extra& extra, std::uint64_t N) {
     REQUIRE(omp_get_max_threads() == T);
 #endif
     Population pop(N);
-    ElementExchanges ex;
+    std::vector<ElementExchange> ex;
     CouplingAccumulator acc;
     acc.resize(pop.grid.cells());
     for (int step = 0; step < 3; ++step) {
@@ -96,9 +96,9 @@ void check_same(const Law& law, const Extra& extra, std::uint64_t N) {
                    pop.P.q_wb[n].coeffs() == ref.P.q_wb[n].coeffs() &&
                    pop.P.omega_b[n] == ref.P.omega_b[n];
     for (std::size_t e = 0; e < ex.size(); ++e)
-      same_exchange = same_exchange && ex.el[e].F == ws.element_force(e) &&
-                      ex.el[e].Sp == ws.drag_el[e].Sp && ex.el[e].v == ws.v_el[e] &&
-                      ex.base[e] == ws.cw_el[e].base;
+      same_exchange = same_exchange && ex[e].F == ws.element_force(e) &&
+                      ex[e].Sp == ws.drag_el[e].Sp && ex[e].v == ws.v_el[e] &&
+                      ex[e].cw.base == ws.cw_el[e].base;
     CHECK(same_state);
     CHECK(same_exchange);
     CHECK(acc.impulse_w == acc_ref.impulse_w);
@@ -112,7 +112,7 @@ void check_same(const Law& law, const Extra& extra, std::uint64_t N) {
       CouplingAccumulator nested;
       nested.resize(pop.grid.cells());
       Population again(N);
-      ElementExchanges ex2;
+      std::vector<ElementExchange> ex2;
       for (int step = 0; step < 3; ++step) {
         particle_pass(again.grid, again.u_g, again.phi_g, law, Gas{}, again.P, dt, ex2,
                       extra.bind(again.P));
@@ -162,12 +162,10 @@ TEST_CASE("particle_pass is bitwise the separate phases, for 1, 2 and 3 threads"
 
 TEST_CASE("particle_pass with no particles does nothing", "[particle_pass]") {
   Population pop(0);
-  ElementExchanges ex;
-  ex.resize(5);
+  std::vector<ElementExchange> ex(5);
   const PassTimes t =
       particle_pass(pop.grid, pop.u_g, pop.phi_g, ElementForceForm<HolzerSommerfeldDrag>{}, Gas{},
                     pop.P, 1e-3, ex);
-  CHECK(ex.size() == 0);
-  CHECK(ex.base.empty());
+  CHECK(ex.empty());
   CHECK(t.interpolate == 0.0);
 }

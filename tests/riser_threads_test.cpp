@@ -152,7 +152,8 @@ TEST_CASE("deposition into shared cells: bitwise the serial element-order sum fo
     set_threads(threads);
     CouplingAccumulator acc;
     acc.resize(pop.grid.cells());
-    for (int s = 0; s < steps; ++s) deposit_exchange(acc, pop.grid, ws, pop.P.size(), dt);
+    for (int s = 0; s < steps; ++s)
+      deposit_exchange(acc, pop.grid, ws, pop.P.size(), dt, static_cast<std::size_t>(threads));
     deposit_volume(acc, pop.grid, pop.P);
     CHECK(bitwise_equal(acc, ref));
   }

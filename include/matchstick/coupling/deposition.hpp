@@ -10,9 +10,8 @@
 // the element (its adjoint), which is what trilinear interpolation between cell centres is.
 // CompactCellWeights holds the same weights in 32 bytes (three fractions, the first cell, the
 // axes that step) for the workspace that carries them from the interpolation to the deposition.
-// Threads: CellOwner (cell mod T) or CellRange (contiguous cells) lets several workers deposit at
-// once without a race and without changing a bit of the sums (each worker adds into its own
-// cells, in element order).
+// Threads: CellRange (contiguous cells) lets several workers deposit at once without a race and
+// without changing a bit of the sums (each worker adds into its own cells, in element order).
 //
 // Accumulated over the particle steps of one gas step (Δt_gas = N Δt):
 //   impulse_w[c]  = Σ_steps Σ_i w_ic F_i Δt      momentum the elements received [N s]
@@ -126,20 +125,9 @@ inline CellWeights expand(const StructuredGrid& g, const CompactCellWeights& c) 
   return cw;
 }
 
-/// Which cells a worker adds to when several deposit at once: cell c belongs to worker c mod T.
-/// Every worker visits the elements in the same (serial) order and adds only into its own
-/// cells, so each cell receives its contributions in the serial order: the sums are bitwise
-/// those of one thread, for any T. (Cell parity splits every interior element's 8 cells 4/4.)
-struct CellOwner {
-  std::size_t t = 0, T = 1;
-  bool operator()(std::size_t c) const noexcept {
-    return T == 1 || (T == 2 ? (c & 1u) == t : c % T == t);
-  }
-};
-
-/// Cells [lo, hi) of one deposition worker (particle_pass.hpp balances the ranges by the number of
-/// elements): as with CellOwner every cell has one worker, which adds its contributions in
-/// element order, so the sums are bitwise those of one worker.
+/// Cells [lo, hi) of one deposition worker (phases.hpp's deposit_elements balances the ranges by
+/// the number of elements): every cell has one worker, which adds its contributions in element
+/// order, so the sums are bitwise those of one worker.
 struct CellRange {
   std::size_t lo = 0, hi = 0;
   bool operator()(std::size_t c) const noexcept { return c >= lo && c < hi; }
@@ -188,9 +176,9 @@ struct CouplingAccumulator {
   /// velocity v_i.
   void deposit_force(const CellWeights& cw, const Vec3& F_i, double k_i, const Vec3& v_i,
                      double dt) noexcept {
-    deposit_force(cw, F_i, k_i, v_i, dt, CellOwner{});
+    deposit_force(cw, F_i, k_i, v_i, dt, [](std::size_t) { return true; });
   }
-  /// The same, into the cells `owns` (CellOwner, CellRange: c ↦ bool) only.
+  /// The same, into the cells `owns` (CellRange, or any c ↦ bool) only.
   template <class Owns>
   void deposit_force(const CellWeights& cw, const Vec3& F_i, double k_i, const Vec3& v_i, double dt,
                      const Owns& owns) noexcept {

@@ -44,25 +44,12 @@
 
 namespace matchstick::coupling {
 
-/// What the deposition of one particle step needs of an element (88 B; 92 with its first cell
-/// in ElementExchanges::base).
+/// What the deposition of one particle step needs of an element (88 B).
 struct ElementExchange {
   CompactCellWeights cw; ///< CIC weights at the element centre (interpolation = deposition)
   Vec3 F = Vec3::Zero(); ///< drag on the element, Su + Sp (u_g − v) [N]
   double Sp = 0.0;       ///< implicit drag coefficient k_i [kg/s]
   Vec3 v = Vec3::Zero(); ///< element velocity (Eq. 22) [m/s]
-};
-
-/// The records of one particle step, and each element's first cell on its own (4 B per element:
-/// the deposition's workers scan it to find their elements without streaming the records).
-struct ElementExchanges {
-  std::vector<ElementExchange> el;
-  std::vector<std::uint32_t> base; ///< = el[e].cw.base
-  void resize(std::size_t n) {
-    el.resize(n);
-    base.resize(n);
-  }
-  std::size_t size() const noexcept { return el.size(); }
 };
 
 /// Wall seconds of the pass, split by phase.
@@ -88,7 +75,7 @@ struct PassScratch {
 template <DragLaw Law, class Extra = NoExtraWrench>
 PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g_cells,
                         const std::vector<double>& phi_g_cells, const Law& law, const Gas& gas,
-                        CylinderParticles& P, double dt, ElementExchanges& ex,
+                        CylinderParticles& P, double dt, std::vector<ElementExchange>& ex,
                         const Extra& extra = {}, const Vec3& g = gravity()) {
   using clock = std::chrono::steady_clock;
   ex.resize(P.size() * n_elements);
@@ -120,8 +107,7 @@ PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g
         for (int i = 0; i < n_elements; ++i) {
           const std::size_t e = e0 + static_cast<std::size_t>(i);
           const std::size_t ge = n * n_elements + static_cast<std::size_t>(i);
-          ElementExchange& x = ex.el[ge];
-          ex.base[ge] = s.cw[e].base;
+          ElementExchange& x = ex[ge];
           x.cw = s.cw[e];
           x.F = s.drag[e].force(s.u_g[e] - s.v[e]);
           x.Sp = s.drag[e].Sp;
@@ -150,76 +136,16 @@ PassTimes particle_pass(const StructuredGrid& grid, const std::vector<Vec3>& u_g
   return t;
 }
 
-/// deposit_exchange (phases.hpp) from the pass's records: each element's −F Δt, Sp Δt, Sp v Δt
-/// into the cells, by up to `max_workers` OpenMP threads (default 1: see below). With T workers
-/// each owns a contiguous range of cells holding about 1/T of
-/// the elements' first cells (CellRange; a dense bed in a few cells still splits) and walks the
-/// elements in order, skipping on the first-cell index alone those whose eight cells lie outside
-/// its range: every cell sums its contributions in element order, bitwise the serial sums for
-/// any T, and the arithmetic is shared out instead of repeated by every worker (phases.hpp's
-/// cell-parity owners each expand every element's weights).
-/// Why one worker by default: the deposition streams the records (88 B per element) through
-/// memory and scatters into three cell arrays; on the 2-core development machine it is bound by
-/// memory, not arithmetic, and two workers were no faster with the cylinders spread over the
-/// riser (852 against 887 µs per deposition of 50000 elements) and 2.4× slower with the bed on
-/// the distributor (2180 against 900 µs: most elements reach into one worker's cells, and the
-/// workers write the same few hot cache lines). The result does not depend on the choice.
+/// deposit_exchange from the pass's records (phases.hpp's deposit_elements: one worker by
+/// default, cell-range workers with max_workers > 1; bitwise the same for any count).
 inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& grid,
-                             const ElementExchanges& ex, double dt, std::size_t max_workers = 1) {
-  const std::size_t ne = ex.size();
-  const std::size_t cells = grid.cells();
-  std::size_t T = 1;
-#if defined(_OPENMP)
-  T = std::min({static_cast<std::size_t>(omp_get_max_threads()),
-                std::max<std::size_t>(1, max_workers),
-                std::max<std::size_t>(1, ne / min_elements_per_deposit_thread)});
-#else
-  (void)max_workers;
-#endif
-  if (T == 1) {
-    for (std::size_t e = 0; e < ne; ++e)
-      acc.deposit_force(expand(grid, ex.el[e].cw), ex.el[e].F, ex.el[e].Sp, ex.el[e].v, dt);
-    acc.time += dt;
-    return;
-  }
-  // the ranges: cumulative count of elements by first cell, cut at multiples of ne/T
-  static thread_local std::vector<std::size_t> bounds;
-  static thread_local std::vector<std::uint32_t> count;
-  count.assign(cells, 0);
-  const std::uint32_t* first = ex.base.data();
-  for (std::size_t e = 0; e < ne; ++e) ++count[first[e]];
-  bounds.assign(T + 1, cells);
-  bounds[0] = 0;
-  std::size_t cum = 0, t = 1;
-  for (std::size_t c = 0; c < cells && t < T; ++c) {
-    cum += count[c];
-    while (t < T && cum * T >= t * ne) bounds[t++] = c + 1;
-  }
-  // the largest index step from an element's first cell to its last (x, y and z neighbours)
-  const std::size_t reach =
-      1 + static_cast<std::size_t>(grid.nx()) +
-      static_cast<std::size_t>(grid.nx()) * static_cast<std::size_t>(grid.ny());
-  const std::size_t* b = bounds.data();
-  MATCHSTICK_OMP(omp parallel num_threads(static_cast<int>(T))) {
-    // the team may be smaller than T (nested in another parallel region, OMP_DYNAMIC, a thread
-    // limit): each member takes every nt-th range, so every range is still done, by one thread
-    std::size_t tid = 0, nt = 1;
-#if defined(_OPENMP)
-    tid = static_cast<std::size_t>(omp_get_thread_num());
-    nt = static_cast<std::size_t>(omp_get_num_threads());
-#endif
-    for (std::size_t w = tid; w < T; w += nt) {
-      const CellRange own{b[w], b[w + 1]};
-      if (!(own.lo < own.hi)) continue;
-      for (std::size_t e = 0; e < ne; ++e) {
-        const std::size_t base = first[e];
-        if (base >= own.hi || base + reach < own.lo) continue;
-        const ElementExchange& x = ex.el[e];
-        acc.deposit_force(expand(grid, x.cw), x.F, x.Sp, x.v, dt, own);
-      }
-    }
-  }
-  acc.time += dt;
+                             const std::vector<ElementExchange>& ex, double dt,
+                             std::size_t max_workers = 1) {
+  deposit_elements(
+      acc, grid, ex.size(), dt, max_workers, [&ex](std::size_t e) { return ex[e].cw.base; },
+      [&ex](std::size_t e) {
+        return ExchangeTerms{ex[e].cw, ex[e].F, ex[e].Sp, ex[e].v};
+      });
 }
 
 } // namespace matchstick::coupling

@@ -10,8 +10,8 @@
 //   advance_bodies    RK4 of Eqs. (24)–(26) with the wrench held over the step
 //   (collisions: walls and particle pairs — riser.hpp, with the issue-4 collider)
 //   deposit_exchange  each element's −F_i Δt, Sp_i Δt, Sp_i v_i Δt into the cells (conserving,
-//                     deposition.hpp) — every particle step; threads own cells (cell mod T), so
-//                     the sums are bitwise those of one thread
+//                     deposition.hpp) — every particle step; workers own cell ranges, so the
+//                     sums are bitwise those of one thread
 //   deposit_volume    each element's V_i — at the end of a gas step (Eq. 1)
 //   gas_sources       φg, f_sg, I_k, I_ε per cell (Eqs. 1, 2, 17, 18) from the accumulators
 //   (advance the gas: KEpsilonGrid::advance, every N particle steps)
@@ -35,6 +35,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
@@ -282,35 +283,101 @@ for (long ln = 0; ln < np; ++ln) {
 /// more than it saves on small populations; the sums do not depend on the count).
 inline constexpr std::size_t min_elements_per_deposit_thread = 8192;
 
-/// Phase 5a: the exchange of one particle step. With T OpenMP threads every thread walks all
-/// elements in order and adds into the cells it owns (CellOwner: cell mod T), so each cell sums
-/// its contributions in element order: the result is bitwise that of one thread, for any T.
-/// The weights are those interpolate_gas computed at the same positions.
-inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& grid,
-                             const CouplingWorkspace& ws, std::size_t particles, double dt) {
-  const std::size_t ne = particles * n_elements;
+/// What one element gives the deposition of a particle step.
+struct ExchangeTerms {
+  CompactCellWeights cw; ///< CIC weights at the element centre
+  Vec3 F;                ///< drag on the element [N]
+  double k;              ///< implicit drag coefficient Sp [kg/s]
+  Vec3 v;                ///< element velocity [m/s]
+};
+
+/// The exchange deposition of one particle step: each of ne elements' −F Δt, k Δt, k v Δt into
+/// its cells (deposition.hpp), terms(e) → ExchangeTerms, first_cell(e) = terms(e).cw.base (cheap),
+/// by up to `max_workers` OpenMP threads (default 1, see below). With T workers each owns a
+/// contiguous range of cells holding about 1/T of the elements' first cells (CellRange; a dense
+/// bed in a few cells still splits) and walks the elements in order, skipping on the first-cell
+/// index alone those whose eight cells lie outside its range: every cell sums its contributions
+/// in element order, bitwise the serial sums for any T.
+/// Why one worker by default: the deposition streams its records through memory and scatters
+/// into three cell arrays; on the 2-core development machine it is bound by memory, not
+/// arithmetic, and two workers were no faster with the cylinders spread over the riser (852
+/// against 887 µs per deposition of 50000 elements) and 2.4× slower with the bed on the
+/// distributor (2180 against 900 µs: most elements reach into one worker's cells, and the workers
+/// write the same few hot cache lines). The result does not depend on the choice.
+template <class FirstCell, class Terms>
+void deposit_elements(CouplingAccumulator& acc, const StructuredGrid& grid, std::size_t ne,
+                      double dt, std::size_t max_workers, const FirstCell& first_cell,
+                      const Terms& terms) {
+  std::size_t T = 1;
 #if defined(_OPENMP)
-  const int T = static_cast<int>(
-      std::min<std::size_t>(static_cast<std::size_t>(omp_get_max_threads()),
-                            std::max<std::size_t>(1, ne / min_elements_per_deposit_thread)));
+  T = std::min({static_cast<std::size_t>(omp_get_max_threads()),
+                std::max<std::size_t>(1, max_workers),
+                std::max<std::size_t>(1, ne / min_elements_per_deposit_thread)});
+#else
+  (void)max_workers;
+  (void)first_cell;
 #endif
-  MATCHSTICK_OMP(omp parallel num_threads(T)) {
-    CellOwner owns;
-#if defined(_OPENMP)
-    owns.t = static_cast<std::size_t>(omp_get_thread_num());
-    owns.T = static_cast<std::size_t>(omp_get_num_threads());
-#endif
+  if (T == 1) {
     for (std::size_t e = 0; e < ne; ++e) {
-      const CellWeights cw = expand(grid, ws.cw_el[e]);
-      if (owns.T > 1) { // skip the elements with no cell of this worker before any arithmetic
-        bool any = false;
-        for (int m = 0; m < 8; ++m) any = any || owns(cw.cell[m]);
-        if (!any) continue;
+      const ExchangeTerms x = terms(e);
+      acc.deposit_force(expand(grid, x.cw), x.F, x.k, x.v, dt);
+    }
+    acc.time += dt;
+    return;
+  }
+  // the elements' first cells (read once), and the ranges: cumulative count of elements by first
+  // cell, cut at multiples of ne/T
+  const std::size_t cells = grid.cells();
+  static thread_local std::vector<std::uint32_t> first, count;
+  static thread_local std::vector<std::size_t> bounds;
+  first.resize(ne);
+  count.assign(cells, 0);
+  for (std::size_t e = 0; e < ne; ++e) ++count[first[e] = first_cell(e)];
+  bounds.assign(T + 1, cells);
+  bounds[0] = 0;
+  std::size_t cum = 0, t = 1;
+  for (std::size_t c = 0; c < cells && t < T; ++c) {
+    cum += count[c];
+    while (t < T && cum * T >= t * ne) bounds[t++] = c + 1;
+  }
+  // the largest index step from an element's first cell to its last (x, y and z neighbours)
+  const std::size_t reach =
+      1 + static_cast<std::size_t>(grid.nx()) +
+      static_cast<std::size_t>(grid.nx()) * static_cast<std::size_t>(grid.ny());
+  const std::size_t* b = bounds.data();
+  const std::uint32_t* f = first.data();
+  MATCHSTICK_OMP(omp parallel num_threads(static_cast<int>(T))) {
+    // the team may be smaller than T (nested in another parallel region, OMP_DYNAMIC, a thread
+    // limit): each member takes every nt-th range, so every range is still done, by one thread
+    std::size_t tid = 0, nt = 1;
+#if defined(_OPENMP)
+    tid = static_cast<std::size_t>(omp_get_thread_num());
+    nt = static_cast<std::size_t>(omp_get_num_threads());
+#endif
+    for (std::size_t w = tid; w < T; w += nt) {
+      const CellRange own{b[w], b[w + 1]};
+      if (!(own.lo < own.hi)) continue;
+      for (std::size_t e = 0; e < ne; ++e) {
+        if (f[e] >= own.hi || f[e] + reach < own.lo) continue;
+        const ExchangeTerms x = terms(e);
+        acc.deposit_force(expand(grid, x.cw), x.F, x.k, x.v, dt, own);
       }
-      acc.deposit_force(cw, ws.element_force(e), ws.drag_el[e].Sp, ws.v_el[e], dt, owns);
     }
   }
   acc.time += dt;
+}
+
+/// Phase 5a: the exchange of one particle step from the workspace (deposit_elements). The
+/// weights are those interpolate_gas computed at the same positions.
+inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& grid,
+                             const CouplingWorkspace& ws, std::size_t particles, double dt,
+                             std::size_t max_workers = 1) {
+  deposit_elements(
+      acc, grid, particles * n_elements, dt, max_workers,
+      [&ws](std::size_t e) { return ws.cw_el[e].base; },
+      [&ws](std::size_t e) {
+        return ExchangeTerms{ws.cw_el[e], ws.element_force(e), ws.drag_el[e].Sp, ws.v_el[e]};
+      });
 }
 
 /// Phase 5b: element volumes at the current positions (Eq. 1). Serial: it runs once per gas

@@ -280,7 +280,7 @@ public:
   const PhaseTimes& times() const noexcept { return times_; }
   const CouplingAccumulator& accumulator() const noexcept { return acc_; }
   /// Each element's exchange record of the last particle step (particle_pass.hpp).
-  const ElementExchanges& exchange() const noexcept { return ex_; }
+  const std::vector<ElementExchange>& exchange() const noexcept { return ex_; }
   const std::vector<double>& phi_g_cells() const noexcept { return phi_g_cells_; }
   const std::vector<Vec3>& u_g_cells() const noexcept { return u_g_cells_; }
   /// Gas momentum received from the particles over the run [N s] (= −Σ element drag impulse).
@@ -605,8 +605,8 @@ private:
   std::optional<KEpsilonGrid> gas_;
   CylinderParticles P_;
   std::vector<double> feed_time_;
-  ElementExchanges ex_;           // per element, from the particle pass to the deposition
-  std::vector<Wrench> no_wrench_; // gas off: the bodies advance under gravity alone
+  std::vector<ElementExchange> ex_; // per element, from the particle pass to the deposition
+  std::vector<Wrench> no_wrench_;   // gas off: the bodies advance under gravity alone
   CouplingAccumulator acc_;
   std::vector<Vec3> u_g_cells_;
   std::vector<double> phi_g_cells_;
