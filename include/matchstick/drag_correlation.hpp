@@ -381,20 +381,7 @@ struct HolzerSommerfeldCylinder {
   }
   /// of(d, L), kept per thread for the last shape seen (keys compared bit for bit).
   static const HolzerSommerfeldCylinder& cached(double d, double L) noexcept {
-    struct Entry {
-      bool valid = false;
-      std::uint64_t d_bits = 0, L_bits = 0;
-      HolzerSommerfeldCylinder c{};
-    };
-    thread_local Entry last{};
-    const auto db = std::bit_cast<std::uint64_t>(d), Lb = std::bit_cast<std::uint64_t>(L);
-    if (!last.valid || last.d_bits != db || last.L_bits != Lb) {
-      last.c = of(d, L);
-      last.d_bits = db;
-      last.L_bits = Lb;
-      last.valid = true;
-    }
-    return last.c;
+    return detail::cached_shape<HolzerSommerfeldCylinder>(d, L);
   }
   /// = cylinder_shape(d, L, sin_phi2, lw), bitwise.
   HolzerSommerfeldShape at(double sin_phi2,

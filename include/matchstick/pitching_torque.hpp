@@ -138,20 +138,7 @@ struct MunkPitchingTorque {
     }
     /// of(d, L), kept per thread for the last shape seen (keys compared bit for bit).
     static const Shape& cached(double d, double L) noexcept {
-      struct Entry {
-        bool valid = false;
-        std::uint64_t d_bits = 0, L_bits = 0;
-        Shape s{};
-      };
-      thread_local Entry last{};
-      const auto db = std::bit_cast<std::uint64_t>(d), Lb = std::bit_cast<std::uint64_t>(L);
-      if (!last.valid || last.d_bits != db || last.L_bits != Lb) {
-        last.s = of(d, L);
-        last.d_bits = db;
-        last.L_bits = Lb;
-        last.valid = true;
-      }
-      return last.s;
+      return detail::cached_shape<Shape>(d, L);
     }
   };
   /// The Munk torque fixed to one cylinder; torque(in) is bitwise MunkPitchingTorque::torque(in)

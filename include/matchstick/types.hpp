@@ -15,7 +15,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -73,6 +75,26 @@ inline std::string format_number(double v) {
   os.precision(10);
   os << v;
   return os.str();
+}
+/// S::of(d, L) (a noexcept static function of a cylinder's diameter and length), kept per thread
+/// and per S for the last (d, L) seen, keys compared bit for bit: what a law bound to one
+/// cylinder uses so that its shape-only work is done once per shape and thread. A pure function
+/// of (d, L), so results do not depend on the thread count or the order of the cylinders.
+template <class S> const S& cached_shape(double d, double L) noexcept {
+  struct Entry {
+    bool valid = false;
+    std::uint64_t d_bits = 0, L_bits = 0;
+    S s{};
+  };
+  thread_local Entry last{};
+  const auto db = std::bit_cast<std::uint64_t>(d), Lb = std::bit_cast<std::uint64_t>(L);
+  if (!last.valid || last.d_bits != db || last.L_bits != Lb) {
+    last.s = S::of(d, L);
+    last.d_bits = db;
+    last.L_bits = Lb;
+    last.valid = true;
+  }
+  return last.s;
 }
 } // namespace detail
 
