@@ -120,7 +120,7 @@ public:
     touched_flag_.assign(n, 0);
     touched_.resize(static_cast<std::size_t>(std::max(1, matchstick::detail::max_threads())));
     for (auto& t : touched_) t.reserve(std::min<std::size_t>(n, 1u << 14));
-    layer_count_.assign(static_cast<std::size_t>(fine_.nz()), 0);
+    layer_count_.assign(touched_.size() * static_cast<std::size_t>(fine_.nz()), 0);
     dV_ = fine_.cell_volume();
     for (int a = 0; a < 3; ++a) inv_h_[static_cast<std::size_t>(a)] = 1.0 / fine_.spacing()[a];
   }
@@ -130,14 +130,7 @@ public:
 
   /// Forget every deposit (only the touched cells are visited).
   void clear() noexcept {
-    for (auto& list : touched_) {
-      for (const std::uint32_t c : list) {
-        V_[c] = 0.0;
-        if (mom_dirty_) mom_[c] = Moments{};
-        touched_flag_[c] = 0;
-      }
-      list.clear();
-    }
+    for (auto& list : touched_) clear_list(list, mom_dirty_);
     mom_dirty_ = false;
   }
 
@@ -168,59 +161,69 @@ public:
 
   /// clear(), then every record of records()[0, count) deposited by up to max_threads() workers
   /// (see the header), then finish(stress) (τ only for SolidsMoments::full). Returns the largest
-  /// φs,c.
+  /// φs,c. With more than one worker the whole of it is one parallel region: each member clears
+  /// its share of the last deposit's cell lists (disjoint), counts its share of the records by
+  /// first layer, one member cuts the bands from the counts (exact integers: the same bands for
+  /// any team), and each member deposits, then finishes, its own bands' cells.
   template <ParticleStressModel Stress>
   double deposit_records(std::size_t count, SolidsMoments moments, const Stress& stress) {
-    clear();
     const std::size_t nz = static_cast<std::size_t>(fine_.nz());
     const std::size_t nxy =
         static_cast<std::size_t>(fine_.nx()) * static_cast<std::size_t>(fine_.ny());
     const std::size_t T =
         std::min({touched_.size(), static_cast<std::size_t>(matchstick::detail::max_threads()),
                   std::max<std::size_t>(1, count / min_records_per_thread)});
-    // the bands: cumulative count of records by first layer, cut at multiples of count/T
-    std::array<std::size_t, max_bands + 1> band{};
     const std::size_t nb = std::min(T, max_bands);
-    band[0] = 0;
-    for (std::size_t b = 1; b <= nb; ++b) band[b] = nz;
-    if (nb > 1) {
-      std::fill(layer_count_.begin(), layer_count_.end(), 0);
-      for (std::size_t r = 0; r < count; ++r) ++layer_count_[rec_[r].cw.base / nxy];
-      std::size_t cum = 0, b = 1;
-      for (std::size_t k = 0; k < nz && b < nb; ++k) {
-        cum += layer_count_[k];
-        while (b < nb && cum * nb >= b * count) band[b++] = k + 1;
-      }
-    }
     const bool full = moments == SolidsMoments::full;
-    if (full) mom_dirty_ = true;
     if (nb == 1) {
+      clear();
+      if (full) mom_dirty_ = true;
       deposit_band(0, count, 0, nz, full, touched_[0]);
-    } else {
-      MATCHSTICK_OMP(omp parallel num_threads(static_cast<int>(nb))) {
-        // a smaller team than asked (nesting, a thread limit): each member takes every nt-th band
-        const auto tid = static_cast<std::size_t>(matchstick::detail::thread_num());
-        const auto nt = static_cast<std::size_t>(matchstick::detail::num_threads());
-        for (std::size_t w = tid; w < nb; w += nt)
-          if (band[w] < band[w + 1])
-            deposit_band(0, count, band[w], band[w + 1], full, touched_[w]);
-      }
+      if (full) return finish(stress);
+      return finish(NoParticleStress{});
     }
-    if (full) return finish(stress);
-    return finish(NoParticleStress{});
+    // the bands: cumulative count of records by first layer, cut at multiples of count/nb
+    std::array<std::size_t, max_bands + 1> band{};
+    std::array<double, max_bands> phi_part{};
+    const bool dirty = mom_dirty_;
+    MATCHSTICK_OMP(omp parallel num_threads(static_cast<int>(nb))) {
+      // a smaller team than asked (nesting, a thread limit): each member takes every nt-th share
+      const auto tid = static_cast<std::size_t>(matchstick::detail::thread_num());
+      const auto nt = static_cast<std::size_t>(matchstick::detail::num_threads());
+      for (std::size_t w = tid; w < touched_.size(); w += nt) clear_list(touched_[w], dirty);
+      std::size_t* row = layer_count_.data() + tid * nz;
+      std::fill(row, row + nz, std::size_t{0});
+      for (std::size_t r = count * tid / nt; r < count * (tid + 1) / nt; ++r)
+        ++row[rec_[r].cw.base / nxy];
+      MATCHSTICK_OMP(omp barrier)
+      MATCHSTICK_OMP(omp single) {
+        band[0] = 0;
+        for (std::size_t b = 1; b <= nb; ++b) band[b] = nz;
+        std::size_t cum = 0, b = 1;
+        for (std::size_t k = 0; k < nz && b < nb; ++k) {
+          for (std::size_t t = 0; t < nt; ++t) cum += layer_count_[t * nz + k];
+          while (b < nb && cum * nb >= b * count) band[b++] = k + 1;
+        }
+      } // (the single's barrier: every member sees the bands, and every list cleared)
+      double mine = 0.0;
+      for (std::size_t w = tid; w < nb; w += nt)
+        if (band[w] < band[w + 1]) {
+          deposit_band(0, count, band[w], band[w + 1], full, touched_[w]);
+          mine = std::max(mine, full ? finish_list(touched_[w], stress)
+                                     : finish_list(touched_[w], NoParticleStress{}));
+        }
+      phi_part[tid] = mine;
+    }
+    mom_dirty_ = full;
+    phi_max_ = *std::max_element(phi_part.begin(), phi_part.end());
+    return phi_max_;
   }
 
   /// The stress τ_p(φs,c) on every touched cell (untouched cells have φs = 0, τ = 0). Returns
   /// the largest φs,c.
   template <ParticleStressModel Stress> double finish(const Stress& stress) noexcept {
-    (void)stress; // unused for a model without stress (τ stays the 0 of clear())
     double phi_max = 0.0;
-    for (const auto& list : touched_)
-      for (const std::uint32_t c : list) {
-        const double phi = V_[c] / dV_;
-        phi_max = std::max(phi_max, phi);
-        if constexpr (Stress::active) mom_[c].tau = stress.tau(phi);
-      }
+    for (const auto& list : touched_) phi_max = std::max(phi_max, finish_list(list, stress));
     if constexpr (Stress::active) mom_dirty_ = true;
     phi_max_ = phi_max;
     return phi_max;
@@ -334,6 +337,27 @@ public:
   static constexpr std::size_t max_bands = 64;
 
 private:
+  /// The cells of one list back to 0 (and their moments when `moments`), the list emptied.
+  void clear_list(std::vector<std::uint32_t>& list, bool moments) noexcept {
+    for (const std::uint32_t c : list) {
+      V_[c] = 0.0;
+      if (moments) mom_[c] = Moments{};
+      touched_flag_[c] = 0;
+    }
+    list.clear();
+  }
+  /// τ_p(φs,c) on the cells of one list; their largest φs,c.
+  template <ParticleStressModel Stress>
+  double finish_list(const std::vector<std::uint32_t>& list, const Stress& stress) noexcept {
+    (void)stress; // unused for a model without stress (τ stays the 0 of clear())
+    double phi_max = 0.0;
+    for (const std::uint32_t c : list) {
+      const double phi = V_[c] / dV_;
+      phi_max = std::max(phi_max, phi);
+      if constexpr (Stress::active) mom_[c].tau = stress.tau(phi);
+    }
+    return phi_max;
+  }
   /// Records [r0, r1) into the cells of fine layers [k0, k1) only, in record order.
   void deposit_band(std::size_t r0, std::size_t r1, std::size_t k0, std::size_t k1, bool full,
                     std::vector<std::uint32_t>& touched) noexcept {
@@ -382,7 +406,7 @@ private:
   std::vector<Moments> mom_; ///< Σ w V_i v_i and τ_p per fine cell
   std::vector<std::uint8_t> touched_flag_;
   std::vector<std::vector<std::uint32_t>> touched_; ///< per deposition worker
-  std::vector<std::size_t> layer_count_;            ///< records per fine layer (the bands)
+  std::vector<std::size_t> layer_count_; ///< records per fine layer, a row per worker (the bands)
   std::vector<SolidsRecord> rec_;
 };
 
