@@ -96,6 +96,15 @@ struct SolidsSample {
   double weight_volume = 0.0;   ///< Σ w_c V_c [m³] (ū's denominator; 0: no particles near)
 };
 
+/// What the packing correction reads at an element: SolidsSample's numerators (no divisions).
+struct PackingSample {
+  double phi_s = 0.0;           ///< solid fraction [-]
+  Vec3 grad_V = Vec3::Zero();   ///< ∇(Σ w_c V_c) = ΔV_f ∇φs [m²]
+  Vec3 grad_tau = Vec3::Zero(); ///< ∇τ_p [Pa/m]
+  Vec3 Vu = Vec3::Zero();       ///< Σ w_c (V u)_c [m⁴/s] (ū's numerator)
+  double weight_volume = 0.0;   ///< Σ w_c V_c [m³] (ū's denominator)
+};
+
 /// What one element gives the solids field: its fine-grid weights, volume and velocity (64 B).
 struct SolidsRecord {
   CompactCellWeights cw; ///< CIC weights on the fine grid
@@ -311,6 +320,47 @@ public:
     return out;
   }
 
+  /// What the packing correction reads at the point whose fine-grid CIC weights are cw: the
+  /// trilinear φs, ∇V, ∇τ and the numerator and denominator of ū (sample() without its
+  /// divisions and the gradient of φs's 1/ΔV_f scale).
+  PackingSample packing_sample(const CompactCellWeights& cw) const noexcept {
+    const std::size_t nx = static_cast<std::size_t>(fine_.nx());
+    const std::size_t sx = (cw.steps & 1u) ? 1 : 0, sy = (cw.steps & 2u) ? nx : 0,
+                      sz = (cw.steps & 4u) ? nx * static_cast<std::size_t>(fine_.ny()) : 0;
+    const double wx[2] = {1.0 - cw.f[0], cw.f[0]}, wy[2] = {1.0 - cw.f[1], cw.f[1]},
+                 wz[2] = {1.0 - cw.f[2], cw.f[2]};
+    // the cells' pairs along x (rows q = b + 2c: cells (0, b, c) and (1, b, c)); the weights of
+    // the pairs along each axis are the other two axes' products, as in sample()
+    const double wyz[4] = {wy[0] * wz[0], wy[1] * wz[0], wy[0] * wz[1], wy[1] * wz[1]};
+    double V = 0.0, gVx = 0.0, gTx = 0.0;
+    double rowV[4], rowT[4]; // x-interpolated values of each row
+    double Vu[3] = {0.0, 0.0, 0.0};
+    for (std::size_t q = 0; q < 4; ++q) {
+      const std::size_t c0 = cw.base + (q & 1u) * sy + (q >> 1) * sz, c1 = c0 + sx;
+      const Moments& k0 = mom_[c0];
+      const Moments& k1 = mom_[c1];
+      const double V0 = V_[c0], V1 = V_[c1];
+      rowV[q] = wx[0] * V0 + wx[1] * V1;
+      rowT[q] = wx[0] * k0.tau + wx[1] * k1.tau;
+      gVx += wyz[q] * (V1 - V0);
+      gTx += wyz[q] * (k1.tau - k0.tau);
+      V += wyz[q] * rowV[q];
+      for (std::size_t a = 0; a < 3; ++a) Vu[a] += wyz[q] * (wx[0] * k0.Vu[a] + wx[1] * k1.Vu[a]);
+    }
+    // along y: rows (b = 1) − (b = 0) weighted by wz; along z: (c = 1) − (c = 0) weighted by wy
+    const double gVy = wz[0] * (rowV[1] - rowV[0]) + wz[1] * (rowV[3] - rowV[2]);
+    const double gTy = wz[0] * (rowT[1] - rowT[0]) + wz[1] * (rowT[3] - rowT[2]);
+    const double gVz = wy[0] * (rowV[2] - rowV[0]) + wy[1] * (rowV[3] - rowV[1]);
+    const double gTz = wy[0] * (rowT[2] - rowT[0]) + wy[1] * (rowT[3] - rowT[1]);
+    PackingSample out;
+    out.phi_s = V / dV_;
+    out.weight_volume = V;
+    out.grad_V = Vec3(gVx * inv_h_[0], gVy * inv_h_[1], gVz * inv_h_[2]);
+    out.grad_tau = Vec3(gTx * inv_h_[0], gTy * inv_h_[1], gTz * inv_h_[2]);
+    out.Vu = Vec3(Vu[0], Vu[1], Vu[2]);
+    return out;
+  }
+
   /// Conservative restriction: the solid volume of every gas cell (Σ of its fine cells) into
   /// V_s (resized to the gas grid's cells).
   /// Summed in fine-cell index order (the same for any number of deposition workers).
@@ -487,14 +537,14 @@ PackingStats apply_packing_correction(CylinderParticles& P, std::size_t n0, std:
       double Vw = 0.0;
       for (int i = 0; i < N; ++i) {
         const Vec3 r = cyl->a(i) * p;
-        const SolidsSample s =
-            field.sample(rec[n * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)].cw);
+        const PackingSample s = field.packing_sample(
+            rec[n * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)].cw);
         const double Vi = cyl->V(i);
-        const Vec3 Fi = -Vi * s.grad_tau / std::max(s.phi_s, phi_s_floor);
+        const Vec3 Fi = (-Vi / std::max(s.phi_s, phi_s_floor)) * s.grad_tau;
         F += Fi;
         M += r.cross(Fi);
-        gphi += Vi * s.grad_phi;
-        Vu += s.weight_volume * s.u_mean;
+        gphi += Vi * s.grad_V; // ΔV_f ∇φs: only the sign of u_rel·∇φs is read
+        Vu += s.Vu;
         Vw += s.weight_volume;
       }
       if (!(Vw > 0.0)) continue;

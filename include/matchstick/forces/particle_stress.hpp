@@ -101,7 +101,9 @@ struct HarrisCrightonStress {
   /// τ_p [Pa]; 0 for φs ≤ 0.
   double tau(double phi_s) const noexcept {
     if (!(phi_s > 0.0)) return 0.0;
-    return params.P_s * std::pow(phi_s, params.beta) / denominator(phi_s);
+    // φs^β: the default β = 3 as two products (a pow per touched fine cell per step otherwise)
+    const double power = params.beta == 3.0 ? phi_s * phi_s * phi_s : std::pow(phi_s, params.beta);
+    return params.P_s * power / denominator(phi_s);
   }
   /// dτ_p/dφs [Pa] (analytic, on the branch in force): τ (β/φs − D'/D) with D' = −1 on
   /// φ_cp − φs and −ε on ε (1 − φs).
