@@ -36,6 +36,7 @@ public:
     require_positive("grid.Ly", Ly, "m");
     require_positive("grid.Lz", Lz, "m");
     h_ = Vec3(Lx / nx, Ly / ny, Lz / nz);
+    inv_h_ = h_.cwiseInverse();
   }
 
   int nx() const noexcept { return n_[0]; }
@@ -48,6 +49,8 @@ public:
   }
   const Vec3& extent() const noexcept { return L_; }  ///< (Lx, Ly, Lz) [m]
   const Vec3& spacing() const noexcept { return h_; } ///< (dx, dy, dz) [m]
+  /// (1/dx, 1/dy, 1/dz) [1/m]: the interpolation weights multiply by it (no division per point).
+  const Vec3& inverse_spacing() const noexcept { return inv_h_; }
   double cell_volume() const noexcept { return h_.x() * h_.y() * h_.z(); }
 
   std::size_t index(int i, int j, int k) const noexcept {
@@ -92,6 +95,7 @@ private:
   std::array<int, 3> n_;
   Vec3 L_;
   Vec3 h_;
+  Vec3 inv_h_;
 };
 
 } // namespace matchstick

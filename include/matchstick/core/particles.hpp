@@ -75,7 +75,13 @@ struct CylinderParticles {
   }
 
   /// Axis p in the world frame (third column of A, Eq. 23).
-  Vec3 axis(std::size_t n) const noexcept { return q_wb[n] * Vec3::UnitZ(); }
+  Vec3 axis(std::size_t n) const noexcept {
+    // the rotation matrix's third column, R e_z for the unit quaternion (w, x, y, z): what
+    // q * e_z gives, in a third of the arithmetic (the phases ask for it about ten times a step)
+    const Quat& q = q_wb[n];
+    return Vec3(2.0 * (q.x() * q.z() + q.w() * q.y()), 2.0 * (q.y() * q.z() - q.w() * q.x()),
+                1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y()));
+  }
   /// Angular velocity in the world frame, ω = A ω*.
   Vec3 omega_w(std::size_t n) const noexcept { return q_wb[n] * omega_b[n]; }
 };

@@ -50,8 +50,9 @@ struct CellWeights {
 };
 
 namespace detail {
-inline void axis_pair(double x, double h, int n, int& i0, int& i1, double& w1) noexcept {
-  const double s = x / h - 0.5;
+/// The two cells and the second's weight along one axis of n cells of size 1/inv_h.
+inline void axis_pair(double x, double inv_h, int n, int& i0, int& i1, double& w1) noexcept {
+  const double s = x * inv_h - 0.5;
   if (!(s > 0.0) || n == 1) { // also NaN
     i0 = i1 = 0;
     w1 = 0.0;
@@ -74,9 +75,10 @@ inline void axis_pair(double x, double h, int n, int& i0, int& i1, double& w1) n
 inline CellWeights cic_weights(const StructuredGrid& g, const Vec3& x) noexcept {
   int ix[2], iy[2], iz[2];
   double fx, fy, fz;
-  detail::axis_pair(x.x(), g.spacing().x(), g.nx(), ix[0], ix[1], fx);
-  detail::axis_pair(x.y(), g.spacing().y(), g.ny(), iy[0], iy[1], fy);
-  detail::axis_pair(x.z(), g.spacing().z(), g.nz(), iz[0], iz[1], fz);
+  const Vec3& r = g.inverse_spacing();
+  detail::axis_pair(x.x(), r.x(), g.nx(), ix[0], ix[1], fx);
+  detail::axis_pair(x.y(), r.y(), g.ny(), iy[0], iy[1], fy);
+  detail::axis_pair(x.z(), r.z(), g.nz(), iz[0], iz[1], fz);
   const double wx[2] = {1.0 - fx, fx}, wy[2] = {1.0 - fy, fy}, wz[2] = {1.0 - fz, fz};
   CellWeights cw;
   int m = 0;
@@ -105,7 +107,8 @@ inline CompactCellWeights compact_cic_weights(const StructuredGrid& g, const Vec
   int i0[3], i1[3];
   CompactCellWeights c;
   for (int a = 0; a < 3; ++a) {
-    detail::axis_pair(x[a], g.spacing()[a], g.n(a), i0[a], i1[a], c.f[static_cast<std::size_t>(a)]);
+    detail::axis_pair(x[a], g.inverse_spacing()[a], g.n(a), i0[a], i1[a],
+                      c.f[static_cast<std::size_t>(a)]);
     if (i1[a] != i0[a]) c.steps = static_cast<std::uint8_t>(c.steps | (1u << a));
   }
   c.base = static_cast<std::uint32_t>(g.index(i0[0], i0[1], i0[2]));

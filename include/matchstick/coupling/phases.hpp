@@ -211,6 +211,10 @@ struct SeenGas {
   /// elements' current centres.
   bool solids_records = false;
   double phi_g_floor = 0.3;
+  /// With solids: the superficial velocity φg u_g of every gas cell, when the caller keeps it
+  /// (the riser: from the face fluxes); nullptr: the product of the two fields, element by
+  /// element.
+  const std::vector<Vec3>* u_sup_cells = nullptr;
   NearWallGas near_wall{}; ///< its k == nullptr: off, the trilinear value
   const std::vector<Vec3>* u_seen = nullptr;
 };
@@ -238,8 +242,11 @@ inline void interpolate_gas(const StructuredGrid& grid, const std::vector<Vec3>&
       double phi = 0.0;
       if (seen.solids) {
         Vec3 flux = Vec3::Zero(); // superficial velocity
-        for (int m = 0; m < 8; ++m)
-          flux += (cw.w[m] * phi_g_cells[cw.cell[m]]) * u_g_cells[cw.cell[m]];
+        if (seen.u_sup_cells)
+          for (int m = 0; m < 8; ++m) flux += cw.w[m] * (*seen.u_sup_cells)[cw.cell[m]];
+        else
+          for (int m = 0; m < 8; ++m)
+            flux += (cw.w[m] * phi_g_cells[cw.cell[m]]) * u_g_cells[cw.cell[m]];
         const double phi_s =
             seen.solids_records
                 ? seen.solids->phi_s(seen.solids

@@ -178,6 +178,7 @@ public:
       walls_ = WallCollider<Impulse>(impulse_, wp);
     }
     u_g_cells_.assign(grid_.cells(), Vec3::Zero());
+    u_sup_cells_.assign(grid_.cells(), Vec3::Zero());
     phi_g_cells_.assign(grid_.cells(), 1.0);
     acc_.resize(grid_.cells());
     for (double t : cfg_.stats_at) stats_steps_.push_back(cfg_.stats_step(t)); // increasing
@@ -323,11 +324,14 @@ private:
     const double rho = gas.gas().rho;
     for (std::size_t c = 0; c < grid_.cells(); ++c) {
       const double phi = gas.phi_g()[static_cast<Eigen::Index>(c)];
-      Vec3 u;
-      for (int a = 0; a < 3; ++a)
-        u[a] = 0.5 * (gas.face_mass_flux(c, 2 * a + 1) - gas.face_mass_flux(c, 2 * a)) /
-               (rho * phi * A[a]);
+      Vec3 u, u_sup;
+      for (int a = 0; a < 3; ++a) {
+        u_sup[a] = 0.5 * (gas.face_mass_flux(c, 2 * a + 1) - gas.face_mass_flux(c, 2 * a)) /
+                   (rho * A[a]);
+        u[a] = u_sup[a] / phi;
+      }
       u_g_cells_[c] = u;
+      u_sup_cells_[c] = u_sup;
       phi_g_cells_[c] = phi;
     }
   }
@@ -344,6 +348,7 @@ private:
     if (cfg_.particle_voidage_on()) {
       seen.solids = &solids_;
       seen.solids_records = true; // pack() deposited the field from P_ at this step's start
+      seen.u_sup_cells = &u_sup_cells_;
     }
     if (gas_solver_ && cfg_.near_wall_choice() == NearWallKind::log_law)
       // the wall function's profile between a side wall and the wall cell's centre
@@ -544,6 +549,7 @@ private:
   std::vector<ElementExchange> ex_; // per element, from the particle pass to the deposition
   CouplingAccumulator acc_;
   std::vector<Vec3> u_g_cells_;
+  std::vector<Vec3> u_sup_cells_; ///< φg u_g of every cell: the face fluxes' superficial velocity
   std::vector<double> phi_g_cells_;
   SolidsField solids_;                     ///< particle-scale solid fraction (issue 12)
   HarrisCrightonStress stress_;            ///< its particle stress
