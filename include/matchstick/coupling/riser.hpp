@@ -326,8 +326,8 @@ private:
       const double phi = gas.phi_g()[static_cast<Eigen::Index>(c)];
       Vec3 u, u_sup;
       for (int a = 0; a < 3; ++a) {
-        u_sup[a] = 0.5 * (gas.face_mass_flux(c, 2 * a + 1) - gas.face_mass_flux(c, 2 * a)) /
-                   (rho * A[a]);
+        u_sup[a] =
+            0.5 * (gas.face_mass_flux(c, 2 * a + 1) - gas.face_mass_flux(c, 2 * a)) / (rho * A[a]);
         u[a] = u_sup[a] / phi;
       }
       u_g_cells_[c] = u;

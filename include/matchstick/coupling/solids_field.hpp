@@ -250,11 +250,9 @@ public:
 
   /// φs at the point whose fine-grid CIC weights are cw (a deposition record's).
   double phi_s(const CompactCellWeights& cw) const noexcept {
-    const std::size_t nx = static_cast<std::size_t>(fine_.nx());
-    const std::size_t sx = (cw.steps & 1u) ? 1 : 0, sy = (cw.steps & 2u) ? nx : 0,
-                      sz = (cw.steps & 4u) ? nx * static_cast<std::size_t>(fine_.ny()) : 0;
-    const double wx[2] = {1.0 - cw.f[0], cw.f[0]}, wy[2] = {1.0 - cw.f[1], cw.f[1]},
-                 wz[2] = {1.0 - cw.f[2], cw.f[2]};
+    const Stencil st = stencil(cw);
+    const std::size_t sx = st.sx, sy = st.sy, sz = st.sz;
+    const double(&wx)[2] = st.wx, (&wy)[2] = st.wy, (&wz)[2] = st.wz;
     double V = 0.0;
     for (std::size_t c = 0; c < 2; ++c)
       for (std::size_t b = 0; b < 2; ++b) {
@@ -275,9 +273,8 @@ public:
     // the eight cells, x fastest: m = a + 2b + 4c is cell (i0 + a, j0 + b, k0 + c), or the first
     // cell again along an axis that does not step (within half a fine cell of a wall), where the
     // differences below, and so the gradient along that axis, are then exactly 0
-    const std::size_t nx = static_cast<std::size_t>(fine_.nx());
-    const std::size_t sx = (cw.steps & 1u) ? 1 : 0, sy = (cw.steps & 2u) ? nx : 0,
-                      sz = (cw.steps & 4u) ? nx * static_cast<std::size_t>(fine_.ny()) : 0;
+    const Stencil st = stencil(cw);
+    const std::size_t sx = st.sx, sy = st.sy, sz = st.sz;
     double cV[8], cT[8], cU[3][8];
     for (std::size_t m = 0; m < 8; ++m) {
       const std::size_t ci = cw.base + (m & 1u) * sx + ((m >> 1) & 1u) * sy + (m >> 2) * sz;
@@ -288,8 +285,7 @@ public:
       cU[1][m] = k.Vu[1];
       cU[2][m] = k.Vu[2];
     }
-    const double wx[2] = {1.0 - cw.f[0], cw.f[0]}, wy[2] = {1.0 - cw.f[1], cw.f[1]},
-                 wz[2] = {1.0 - cw.f[2], cw.f[2]};
+    const double(&wx)[2] = st.wx, (&wy)[2] = st.wy, (&wz)[2] = st.wz;
     // the weights of the cells' pairs along each axis (the other two axes' products)
     const double wyz[4] = {wy[0] * wz[0], wy[1] * wz[0], wy[0] * wz[1], wy[1] * wz[1]};
     const double wxz[4] = {wx[0] * wz[0], wx[1] * wz[0], wx[0] * wz[1], wx[1] * wz[1]};
@@ -324,11 +320,9 @@ public:
   /// trilinear φs, ∇V, ∇τ and the numerator and denominator of ū (sample() without its
   /// divisions and the gradient of φs's 1/ΔV_f scale).
   PackingSample packing_sample(const CompactCellWeights& cw) const noexcept {
-    const std::size_t nx = static_cast<std::size_t>(fine_.nx());
-    const std::size_t sx = (cw.steps & 1u) ? 1 : 0, sy = (cw.steps & 2u) ? nx : 0,
-                      sz = (cw.steps & 4u) ? nx * static_cast<std::size_t>(fine_.ny()) : 0;
-    const double wx[2] = {1.0 - cw.f[0], cw.f[0]}, wy[2] = {1.0 - cw.f[1], cw.f[1]},
-                 wz[2] = {1.0 - cw.f[2], cw.f[2]};
+    const Stencil st = stencil(cw);
+    const std::size_t sx = st.sx, sy = st.sy, sz = st.sz;
+    const double(&wx)[2] = st.wx, (&wy)[2] = st.wy, (&wz)[2] = st.wz;
     // the cells' pairs along x (rows q = b + 2c: cells (0, b, c) and (1, b, c)); the weights of
     // the pairs along each axis are the other two axes' products, as in sample()
     const double wyz[4] = {wy[0] * wz[0], wy[1] * wz[0], wy[0] * wz[1], wy[1] * wz[1]};
@@ -387,6 +381,22 @@ public:
   static constexpr std::size_t max_bands = 64;
 
 private:
+  /// The eight cells of a record's weights as strides from its first cell (0 along an axis that
+  /// does not step) and the one-axis weights (x fastest: cell a + 2b + 4c is base + a sx + b sy +
+  /// c sz).
+  struct Stencil {
+    std::size_t sx, sy, sz;
+    double wx[2], wy[2], wz[2];
+  };
+  Stencil stencil(const CompactCellWeights& cw) const noexcept {
+    const std::size_t nx = static_cast<std::size_t>(fine_.nx());
+    return {(cw.steps & 1u) ? std::size_t{1} : 0,
+            (cw.steps & 2u) ? nx : 0,
+            (cw.steps & 4u) ? nx * static_cast<std::size_t>(fine_.ny()) : 0,
+            {1.0 - cw.f[0], cw.f[0]},
+            {1.0 - cw.f[1], cw.f[1]},
+            {1.0 - cw.f[2], cw.f[2]}};
+  }
   /// The cells of one list back to 0 (and their moments when `moments`), the list emptied.
   void clear_list(std::vector<std::uint32_t>& list, bool moments) noexcept {
     for (const std::uint32_t c : list) {
