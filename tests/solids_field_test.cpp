@@ -210,3 +210,35 @@ TEST_CASE("packing correction: isolated, entering and leaving a packed bed", "[s
     }
   }
 }
+
+TEST_CASE("solids field: the packing correction's sample is sample()'s numerators",
+          "[solids_field]") {
+  // packing_sample(cw) returns φs, ΔV_f ∇φs, ∇τ, Σ w V u and Σ w V: the same interpolant as
+  // sample(), at points inside, near the side walls and the floor (an axis that does not step)
+  SolidsField f(gas_grid, {4, 4, 25});
+  RandomStream rng(5, 3, 0);
+  for (int e = 0; e < 600; ++e) {
+    const Vec3 x(rng.uniform(0.0, 0.2), rng.uniform(0.0, 0.3), rng.uniform(0.0, 0.05));
+    f.deposit(x, 2e-7, Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0, 2)));
+  }
+  const double phi_max = f.finish(HarrisCrightonStress{});
+  REQUIRE(phi_max > 0.1);
+  const double dV = f.grid().cell_volume();
+  int walls = 0;
+  for (int t = 0; t < 300; ++t) {
+    const Vec3 x(rng.uniform(0.0, 0.21), rng.uniform(0.0, 0.31), rng.uniform(0.0, 0.055));
+    const CompactCellWeights cw = compact_cic_weights(f.grid(), x);
+    walls += cw.steps != 7u;
+    const SolidsSample s = f.sample(cw);
+    const PackingSample p = f.packing_sample(cw);
+    CHECK(p.phi_s == Approx(s.phi_s).epsilon(1e-12).margin(1e-15));
+    CHECK(p.weight_volume == Approx(s.weight_volume).epsilon(1e-12).margin(1e-22));
+    for (int a = 0; a < 3; ++a) {
+      CHECK(p.grad_V[a] / dV == Approx(s.grad_phi[a]).epsilon(1e-10).margin(1e-9));
+      CHECK(p.grad_tau[a] == Approx(s.grad_tau[a]).epsilon(1e-10).margin(1e-12));
+      if (s.weight_volume > 0.0)
+        CHECK(p.Vu[a] == Approx(s.weight_volume * s.u_mean[a]).epsilon(1e-10).margin(1e-20));
+    }
+  }
+  CHECK(walls > 10); // some points within half a fine cell of a wall or the floor
+}

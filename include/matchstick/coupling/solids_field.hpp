@@ -96,7 +96,8 @@ struct SolidsSample {
   double weight_volume = 0.0;   ///< Σ w_c V_c [m³] (ū's denominator; 0: no particles near)
 };
 
-/// What the packing correction reads at an element: SolidsSample's numerators (no divisions).
+/// What the packing correction reads at an element: SolidsSample's numerators (φs is the one
+/// division).
 struct PackingSample {
   double phi_s = 0.0;           ///< solid fraction [-]
   Vec3 grad_V = Vec3::Zero();   ///< ∇(Σ w_c V_c) = ΔV_f ∇φs [m²]
@@ -184,7 +185,8 @@ public:
                   std::max<std::size_t>(1, count / min_records_per_thread)});
     const std::size_t nb = std::min(T, max_bands);
     const bool full = moments == SolidsMoments::full;
-    if (nb == 1) {
+    if (nb <= 1) { // (0: a default-constructed field, no worker lists)
+      if (touched_.empty()) return 0.0;
       clear();
       if (full) mom_dirty_ = true;
       deposit_band(0, count, 0, nz, full, touched_[0]);
@@ -317,8 +319,8 @@ public:
   }
 
   /// What the packing correction reads at the point whose fine-grid CIC weights are cw: the
-  /// trilinear φs, ∇V, ∇τ and the numerator and denominator of ū (sample() without its
-  /// divisions and the gradient of φs's 1/ΔV_f scale).
+  /// trilinear φs, ∇V, ∇τ and the numerator and denominator of ū (sample() without ū's
+  /// divisions and without the 1/ΔV_f scale of ∇φs).
   PackingSample packing_sample(const CompactCellWeights& cw) const noexcept {
     const Stencil st = stencil(cw);
     const std::size_t sx = st.sx, sy = st.sy, sz = st.sz;
