@@ -60,6 +60,7 @@ struct BedRun {
   BedState state;             ///< at the end
   double max_phi_s = 0.0;
   std::uint64_t exits = 0;
+  std::uint64_t collisions = 0; ///< particle pairs collided over the run
 };
 
 BedRun run(const RiserConfig& c, double average_over = 0.3) {
@@ -83,6 +84,7 @@ BedRun run(const RiserConfig& c, double average_over = 0.3) {
   out.state = bed_state(r.particles(), r.grid(), c.riser[2]);
   out.max_phi_s = r.solids().max_phi_s();
   out.exits = r.counters().exited;
+  out.collisions = r.counters().particle_collisions;
   return out;
 }
 
@@ -227,4 +229,35 @@ TEST_CASE("dense phase (d, e): the paper's 5 m/s case is a fluidized bed; 6.5 m/
   CHECK(jet.state.upper_half > 0.01);
   CHECK(jet.state.height_m > 4.0 * b.state.height_m);
   CHECK(b.state.upper_half == 0.0); // the uniform inlet: below U_t nothing gets there
+}
+
+TEST_CASE("dense phase (g): a finer deposition grid keeps the solids kernel, and the bed with it",
+          "[dense][slow]") {
+  // At 2.5 m/s (a bed fluidized near U_mf, where the particle stress acts). With the bare CIC the
+  // kernel narrows with the fine cells and the stress's noise cools the bed: on 8 x 8 x 25 fine
+  // cells per gas cell (12.5 mm across) the collision rate per cylinder was 25 against 34 1/s on
+  // the default 4 x 4 x 25 (with the stress off, 42.6 and 42.9: the stress is what moved). The
+  // kernel of solids_field.hpp keeps σ of the default's CIC on the finer grid (diffusion-based
+  // coarse graining): the rates must then agree within 10 %, and the bare CIC must not.
+  const auto rate = [](const BedRun& b, double t) {
+    return 2.0 * static_cast<double>(b.collisions) / static_cast<double>(N) / t;
+  };
+  constexpr double t = 1.5;
+  RiserConfig base = bed_case(2.5, t);
+  const BedRun coarse = run(base);
+  RiserConfig fine = base;
+  fine.deposition_refinement = {8, 8, 25};
+  const BedRun kernel = run(fine);
+  fine.solids_kernel = {0.0, 0.0, 0.0};
+  const BedRun bare = run(fine);
+  const double r0 = rate(coarse, t), rk = rate(kernel, t), rb = rate(bare, t);
+  INFO("collisions per cylinder per s: default grid " << r0 << ", 8,8,25 with the kernel " << rk
+                                                      << ", bare CIC " << rb);
+  INFO("mean height [m]: " << coarse.mean_z << ", " << kernel.mean_z << ", " << bare.mean_z);
+  INFO("pressure drop [Pa]: " << coarse.pressure_drop << ", " << kernel.pressure_drop << ", "
+                              << bare.pressure_drop << " (weight " << weight_per_area() << ")");
+  CHECK(std::fabs(rk / r0 - 1.0) < 0.10);
+  CHECK(rb / r0 < 0.85);
+  CHECK(std::fabs(kernel.mean_z / coarse.mean_z - 1.0) < 0.15);
+  CHECK(kernel.pressure_drop == Approx(coarse.pressure_drop).epsilon(0.10));
 }

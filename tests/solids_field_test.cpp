@@ -242,3 +242,137 @@ TEST_CASE("solids field: the packing correction's sample is sample()'s numerator
   }
   CHECK(walls > 10); // some points within half a fine cell of a wall or the floor
 }
+
+namespace {
+/// Total, mean and variance along axis a of the fine cells' solid volume (cell centres).
+struct Spread {
+  double total = 0.0;
+  Vec3 mean = Vec3::Zero(), var = Vec3::Zero();
+};
+Spread spread_of(const SolidsField& f) {
+  Spread s;
+  const StructuredGrid& g = f.grid();
+  Vec3 m1 = Vec3::Zero(), m2 = Vec3::Zero();
+  for (std::size_t c = 0; c < g.cells(); ++c) {
+    const double V = f.cell_volume_of_solid(c);
+    if (V == 0.0) continue;
+    const Vec3 x = g.centre(g.cell(c));
+    s.total += V;
+    m1 += V * x;
+    m2 += V * x.cwiseProduct(x);
+  }
+  s.mean = m1 / s.total;
+  s.var = m2 / s.total - s.mean.cwiseProduct(s.mean);
+  return s;
+}
+} // namespace
+
+TEST_CASE("solids field: the kernel gives a deposit the variance sigma^2 on any finer grid",
+          "[solids_field]") {
+  // One element: CIC alone spreads it with variance f(1 - f) h^2 per axis (f its fraction past
+  // the cell centre before it); the kernel's diffusion adds sigma^2 - h^2/6 (the heat kernel's
+  // 2T: each explicit step's stencil adds exactly 2 lambda h^2 away from the walls), and conserves
+  // the volume and the velocity (u_mean = v wherever it reached).
+  const std::array<double, 3> sigma{0.02, 0.015, 0.008};
+  const HarrisCrightonStress stress{};
+  for (const std::array<int, 3>& r : {std::array<int, 3>{4, 4, 25}, std::array<int, 3>{8, 8, 50}}) {
+    SolidsField f(gas_grid, r);
+    f.set_kernel(sigma);
+    const Vec3 h = f.grid().spacing();
+    for (int a = 0; a < 3; ++a)
+      CHECK(f.kernel_steps()[static_cast<std::size_t>(a)] ==
+            static_cast<int>(
+                std::ceil((sigma[static_cast<std::size_t>(a)] * sigma[static_cast<std::size_t>(a)] -
+                           h[a] * h[a] / 6.0) /
+                          (h[a] * h[a]))));
+    CHECK(f.kernel_steps()[2] >= 2); // z diffuses in several steps
+    for (const Vec3& frac : {Vec3(0.0, 0.0, 0.0), Vec3(0.3, 0.7, 0.45)}) {
+      // an interior cell's centre, shifted by frac of a cell
+      const Vec3 x =
+          f.grid().centre(f.grid().nx() / 2, f.grid().ny() / 3, 100) + frac.cwiseProduct(h);
+      f.records().assign(1, SolidsRecord{compact_cic_weights(f.grid(), x), 2e-6, Vec3(1, -2, 3)});
+      f.deposit_records(1, SolidsMoments::full, stress);
+      const Spread s = spread_of(f);
+      CHECK(s.total == Approx(2e-6).epsilon(1e-13));
+      for (int a = 0; a < 3; ++a) {
+        const double sa = sigma[static_cast<std::size_t>(a)];
+        const double cic = frac[a] * (1.0 - frac[a]) * h[a] * h[a];
+        INFO("axis " << a << ", refinement " << r[0] << "," << r[1] << "," << r[2]);
+        CHECK(s.mean[a] == Approx(x[a]).epsilon(1e-12));
+        CHECK(s.var[a] == Approx(cic + sa * sa - h[a] * h[a] / 6.0).epsilon(1e-9));
+      }
+      CHECK(f.touched() > 8);
+      // the velocity moments were diffused with the volume: ū = v at every reached point
+      const SolidsSample p = f.sample(x + Vec3(0.3 * h.x(), -0.2 * h.y(), 1.6 * h.z()));
+      CHECK(p.weight_volume > 0.0);
+      CHECK((p.u_mean - Vec3(1, -2, 3)).norm() < 1e-12);
+    }
+  }
+  // the CIC's own width, h/sqrt(6), or a narrower one: no diffusion, the bare CIC
+  SolidsField f(gas_grid, {4, 4, 25});
+  f.set_kernel({0.025 / std::sqrt(6.0), 0.001, 0.004 / std::sqrt(6.0)});
+  CHECK(f.kernel_steps() == std::array<int, 3>{0, 0, 0});
+  CHECK_FALSE(f.smoothing());
+  CHECK_THROWS_AS(f.set_kernel({-0.01, 0.0, 0.0}), InputError);
+}
+
+TEST_CASE("solids field: the kernel's diffusion of a bed is conservative and the same on any "
+          "thread count",
+          "[solids_field]") {
+  threads_test::ThreadsGuard guard;
+  population_support::Population pop(gas_grid, 5000, 3);
+  for (std::size_t n = 0; n < pop.P.size(); ++n) pop.P.x_w[n].z() *= 0.05;
+  constexpr int N = 10;
+  const HarrisCrightonStress stress{};
+  double V_total = 0.0;
+  for (std::size_t n = 0; n < pop.P.size(); ++n)
+    V_total += 0.25 * pi * pop.P.d[n] * pop.P.d[n] * pop.P.L[n];
+  std::vector<double> V_ref, tau_ref;
+  double phi_ref = 0.0;
+  for (int threads : {1, 2, 3}) {
+    threads_test::set_threads(threads);
+    SolidsField f(gas_grid, {8, 8, 50});
+    f.set_kernel({0.02, 0.015, 0.008}); // 3, 2 and 15 steps on 6.25 x 6.25 x 2 mm cells
+    REQUIRE(f.kernel_steps()[2] > 1);
+    // twice: the second deposit starts from the first's cleared lists, the reached cells too
+    for (int pass = 0; pass < 2; ++pass) {
+      const double phi_max = deposit_cylinders<N>(f, pop.P, SolidsMoments::full, stress);
+      std::vector<double> V(f.grid().cells()), tau(f.grid().cells());
+      double sum = 0.0;
+      for (std::size_t c = 0; c < V.size(); ++c) {
+        V[c] = f.cell_volume_of_solid(c);
+        tau[c] = f.tau(c);
+        sum += V[c];
+        if (V[c] < 0.0) FAIL("negative volume in cell " << c);
+      }
+      CHECK(sum == Approx(V_total).epsilon(1e-12));
+      std::vector<double> V_s;
+      f.restrict_volume(V_s);
+      double coarse = 0.0;
+      for (double v : V_s) coarse += v;
+      CHECK(coarse == Approx(V_total).epsilon(1e-12));
+      if (V_ref.empty()) {
+        V_ref = V, tau_ref = tau, phi_ref = phi_max;
+      } else {
+        CHECK(phi_max == phi_ref);
+        CHECK(V == V_ref);
+        CHECK(tau == tau_ref);
+      }
+    }
+    // the volume alone after a full deposit: the same volumes, the stress cleared
+    deposit_cylinders<N>(f, pop.P, SolidsMoments::volume, stress);
+    std::size_t differ = 0;
+    for (std::size_t c = 0; c < V_ref.size(); ++c)
+      differ += f.cell_volume_of_solid(c) != V_ref[c] || f.tau(c) != 0.0;
+    CHECK(differ == 0);
+    RandomStream rng(5, 0, 0);
+    for (int m = 0; m < 2000; ++m)
+      differ += f.sample(Vec3(rng.uniform(0.0, 0.5), rng.uniform(0.0, 0.5), rng.uniform(0.0, 0.2)))
+                    .u_mean != Vec3::Zero();
+    CHECK(differ == 0);
+  }
+  SolidsField f(gas_grid, {4, 4, 25});
+  CHECK_THROWS_AS(f.set_kernel({0.01, 0.01, 0.033}), InputError); // σ_z > 8 h_z
+  CHECK_THROWS_AS(f.set_kernel({0.01, 0.01, std::nan("")}), InputError);
+  CHECK(f.kernel_steps() == std::array<int, 3>{0, 0, 0}); // nothing taken from a refused σ
+}

@@ -455,6 +455,12 @@ inline constexpr std::array case_keys{
   key<&RiserConfig::deposition_refinement>(
       "deposition-refinement", "fine cells per gas cell along x, y, z (TOML: an array)")
       .parts("rx", "ry", "rz").at_least(1).at_most(200),
+  key<&RiserConfig::solids_kernel>(
+      "solids-kernel", "standard deviation per axis of the solids field's kernel: the fine "
+      "cells' CIC widened by diffusion to it where it is narrower; 0 = the bare CIC (TOML: an "
+      "array)", "m")
+      .parts("sx", "sy", "sz").at_least(0).at_most(0.1)
+      .shown_default("0.0102,0.0102,0.00163: the CIC of 25 x 25 x 4 mm cells, h/sqrt(6)"),
   key<&RiserConfig::seed>("seed", "random seed"),
   key<&RiserConfig::threads>("threads", "worker threads (the results do not depend on it)")
       .run().at_least(1).at_most(256).shown_default("OMP_NUM_THREADS, else 1"),

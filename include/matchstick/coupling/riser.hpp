@@ -141,6 +141,7 @@ public:
       solids_ = SolidsField(grid_, {static_cast<int>(cfg_.deposition_refinement[0]),
                                     static_cast<int>(cfg_.deposition_refinement[1]),
                                     static_cast<int>(cfg_.deposition_refinement[2])});
+    if (cfg_.solids_field_on()) solids_.set_kernel(cfg_.solids_kernel);
     seen_cells_.assign(grid_.cells(), SeenTurbulence{});
     impulse_ = make_impulse();
     feed_.Lx = cfg_.riser[0];

@@ -161,6 +161,12 @@ struct RiserConfig {
   double packing_exponent = 3.0;        ///< β of the particle stress
   std::optional<double> packing_limit;  ///< φ_cp; unset: random close packing of rods at RT
   std::array<long, 3> deposition_refinement{4, 4, 25}; ///< fine cells per gas cell and axis
+  /// σ per axis of the solids field's kernel [m] (solids_field.hpp, "The kernel"): the CIC hat
+  /// of the paper's fine cells, 25 × 25 × 4 mm (σ = h/√6), so the paper's grid at the default
+  /// refinement is the bare CIC, and a finer deposition grid (a finer gas grid too) is diffused
+  /// to the same kernel; at most 8 fine cells per axis.
+  std::array<double, 3> solids_kernel{0.025 / 2.449489742783178, 0.025 / 2.449489742783178,
+                                      0.004 / 2.449489742783178};
 
   // ---- run control ----
   std::uint64_t seed = 1;
@@ -329,6 +335,16 @@ struct RiserConfig {
       fine *= static_cast<double>(deposition_refinement[a]) * static_cast<double>(grid[a]);
     if (solids_field_on())
       require_range("deposition-refinement (fine cells in all, rx ny ry ny rz nz)", fine, 1.0, 5e7);
+    // The solids field's kernel: at most 8 fine cells (64 diffusion steps) per axis.
+    if (solids_field_on())
+      for (std::size_t a = 0; a < 3; ++a) {
+        const char* sk[3] = {"solids-kernel.sx (at most 8 fine cells)",
+                             "solids-kernel.sy (at most 8 fine cells)",
+                             "solids-kernel.sz (at most 8 fine cells)"};
+        const double h = riser[a] / (static_cast<double>(grid[a]) *
+                                     static_cast<double>(deposition_refinement[a]));
+        require_range(sk[a], solids_kernel[a], 0.0, 8.0 * h, "m");
+      }
     // stats-at: the instants replace the periodic sampling, each on a step of its own
     if (!stats_at.empty()) {
       const auto s = [](double x) { return matchstick::detail::format_number(x); };

@@ -15,7 +15,8 @@
 // Conservative restriction to the gas cells for Eqs. (1)–(3): V_s(gas cell) = Σ V_c over its fine
 // cells, so the solid volume on the gas grid equals the particles' volume exactly (to round-off).
 // Only the cells touched since the last clear() are visited (a list), so a step costs what the
-// elements cost, not what the fine grid's size costs.
+// elements cost, not what the fine grid's size costs (with a kernel, also its diffusion over the
+// whole layers the deposit reaches).
 // deposit_cylinders() deposits a whole population with OpenMP: the element records (fine-grid
 // weights, volume, velocity) are computed over the cylinders in parallel, then each worker owns a
 // band of whole fine-cell layers (balanced by the records' first layers) and adds, in record
@@ -24,6 +25,30 @@
 // order. SolidsMoments::volume deposits V alone (what the drag's voidage and Eq. 1 read: the
 // Riser's deposition for a gas step); ::full also ū and τ_p (what the correction reads: the
 // Riser's deposition at each step's start).
+//
+// ---- The kernel ---------------------------------------------------------------------------------
+// CIC on cells of size h_a spreads an element with the hat kernel of variance h_a²/6 per axis,
+// so with the bare CIC the field's smoothing, and with it the particle stress and the sampled
+// voidage, change with the refinement. Measured at 2.5 m/s: the collision rate per cylinder went
+// 38 → 34 → 25 1/s for fine cells 50, 25 and 12.5 mm across, and the granular temperature fell
+// 3× from 25 to 12.5 mm; with the stress off neither moved. set_kernel(σ) fixes the kernel
+// instead: where h_a²/6 < σ_a² the deposit is diffused along axis a over the pseudo-time T_a with
+// 2 T_a = σ_a² − h_a²/6 (diffusion-based coarse graining: Sun & Xiao 2015, Int. J. Multiphase
+// Flow 77:142; the heat kernel of variance 2T convolved with the hat adds their variances), so the
+// deposit's variance is σ_a² on any grid at least that fine (averaged over an element's place in
+// its cell, and away from the walls, whose no-flux reflection narrows it). τ_p is a function of
+// the deposit, so its noise is what the kernel fixes. What an element reads back (φs, ∇τ, ū at its
+// centre) is the adjoint CIC of the field, which adds the hat's h_a²/6 again: a 12.5 mm grid's
+// sampled field is still about 20 % narrower across than the 25 mm grid's (measured: the bed's
+// collision rate then differs by 5 %, against 25 % with the bare CIC).
+// Explicitly: n_a = ⌈(σ_a² − h_a²/6)/h_a²⌉ steps of φ_c += λ_a (φ_c+1 − 2 φ_c + φ_c−1), λ_a =
+// (σ_a² − h_a²/6)/(2 n_a h_a²) ≤ ½ (positive, stable), no flux through the walls, so the volume is
+// conserved (to round-off) and stays ≥ 0; σ_a ≤ 8 h_a (at most 64 steps). V and, for
+// SolidsMoments::full, Σ w V v are diffused (ū stays their ratio); τ_p is then taken from the
+// diffused φs. Layers (x, y) and columns (z) are independent, so threads over them give the same
+// sums for any count. σ_a = 0, or σ_a² ≤ h_a²/6, leaves axis a the bare CIC (the default of this
+// class; the Riser's default is the CIC of the paper's 25 × 25 × 4 mm fine cells, so that case is
+// unchanged: RiserConfig::solids_kernel). The serial deposit() does not diffuse.
 //
 // ---- At a point (an element centre)
 // --------------------------------------------------------------- The same weights interpolate
@@ -52,7 +77,9 @@
 // conserved by this step, as in any MP-PIC stress: the stress is the contact force of the bed's
 // neighbours, and the distributor bears the bed through the wall collisions.
 //
-// Units SI. Allocation only in the constructor; no allocation per step.
+// Units SI. Allocation only in the constructor, and in the touched lists until they have held
+// the most cells a deposit reached (with a kernel: its whole block of layers); none per step
+// after that.
 #pragma once
 
 #include <matchstick/body/gauss_legendre_cylinder.hpp>
@@ -138,6 +165,34 @@ public:
   const StructuredGrid& grid() const noexcept { return fine_; }
   const std::array<int, 3>& refinement() const noexcept { return r_; }
 
+  /// The kernel's standard deviation σ_a [m] per axis (header, "The kernel"): the diffusion steps
+  /// n_a and their λ_a. 0 along an axis, or σ_a² ≤ h_a²/6: the bare CIC there.
+  void set_kernel(const std::array<double, 3>& sigma) {
+    std::array<int, 3> steps{0, 0, 0};
+    std::array<double, 3> lambda{0.0, 0.0, 0.0};
+    for (std::size_t a = 0; a < 3; ++a) { // all three checked before any is taken
+      const double h = fine_.spacing()[static_cast<int>(a)];
+      if (!(sigma[a] >= 0.0) || !std::isfinite(sigma[a]) || sigma[a] > max_kernel_cells * h)
+        throw InputError("solids field: kernel sigma " + std::to_string(sigma[a]) +
+                         " m along axis " + std::to_string(a) + " must be in [0, " +
+                         std::to_string(max_kernel_cells * h) + "] m (at most " +
+                         std::to_string(static_cast<int>(max_kernel_cells)) + " fine cells of " +
+                         std::to_string(h) + " m)");
+      const double var = sigma[a] * sigma[a] - h * h / 6.0;
+      // (a σ meant as the CIC's own, h/√6, leaves a round-off remainder: no steps for it)
+      if (var <= 1e-9 * h * h) continue;
+      steps[a] = static_cast<int>(std::ceil(var / (h * h)));
+      lambda[a] = var / (2.0 * steps[a] * h * h);
+    }
+    sigma_ = sigma, steps_ = steps, lambda_ = lambda;
+  }
+  /// The widest kernel, in fine cells per axis (σ ≤ 8 h: at most 64 diffusion steps).
+  static constexpr double max_kernel_cells = 8.0;
+  const std::array<double, 3>& kernel() const noexcept { return sigma_; }
+  /// Diffusion steps per axis of the kernel (0: the bare CIC along that axis).
+  const std::array<int, 3>& kernel_steps() const noexcept { return steps_; }
+  bool smoothing() const noexcept { return steps_[0] + steps_[1] + steps_[2] > 0; }
+
   /// Forget every deposit (only the touched cells are visited).
   void clear() noexcept {
     for (auto& list : touched_) clear_list(list, mom_dirty_);
@@ -190,9 +245,11 @@ public:
       clear();
       if (full) mom_dirty_ = true;
       deposit_band(0, count, 0, nz, full, touched_[0]);
+      if (smoothing()) smooth(full);
       if (full) return finish(stress);
       return finish(NoParticleStress{});
     }
+    const bool smooth_after = smoothing();
     // the bands: cumulative count of records by first layer, cut at multiples of count/nb
     std::array<std::size_t, max_bands + 1> band{};
     std::array<double, max_bands> phi_part{};
@@ -220,12 +277,18 @@ public:
       for (std::size_t w = tid; w < nb; w += nt)
         if (band[w] < band[w + 1]) {
           deposit_band(0, count, band[w], band[w + 1], full, touched_[w]);
+          if (smooth_after) continue; // τ after the diffusion, below
           mine = std::max(mine, full ? finish_list(touched_[w], stress)
                                      : finish_list(touched_[w], NoParticleStress{}));
         }
       phi_part[tid] = mine;
     }
     mom_dirty_ = full;
+    if (smooth_after) {
+      smooth(full);
+      if (full) return finish(stress);
+      return finish(NoParticleStress{});
+    }
     phi_max_ = *std::max_element(phi_part.begin(), phi_part.end());
     return phi_max_;
   }
@@ -399,6 +462,84 @@ private:
             {1.0 - cw.f[1], cw.f[1]},
             {1.0 - cw.f[2], cw.f[2]}};
   }
+  /// The kernel's diffusion (header) of V, and of Σ w V v when `full`, over the block of whole
+  /// layers that the deposit can reach: its touched layers widened by n_z on each side (so no
+  /// value reaches the block's edge before the last step, and nothing flows out of it); then every
+  /// cell of the block the diffusion reached is listed as touched (touched_[0]).
+  void smooth(bool full) {
+    const std::size_t nx = static_cast<std::size_t>(fine_.nx());
+    const std::size_t ny = static_cast<std::size_t>(fine_.ny());
+    const std::size_t nz = static_cast<std::size_t>(fine_.nz());
+    const std::size_t nxy = nx * ny;
+    std::size_t klo = nz, khi = 0;
+    for (const auto& list : touched_)
+      for (const std::uint32_t c : list) {
+        klo = std::min(klo, c / nxy);
+        khi = std::max(khi, c / nxy);
+      }
+    if (klo > khi) return; // nothing deposited
+    const auto nzs = static_cast<std::size_t>(steps_[2]);
+    const std::size_t k0 = klo > nzs ? klo - nzs : 0, k1 = std::min(nz, khi + 1 + nzs);
+    const int nf = full ? 4 : 1; // V, then Vu x, y, z
+    const auto at = [this](int f, std::size_t c) -> double& {
+      return f == 0 ? V_[c] : mom_[c].Vu[static_cast<std::size_t>(f - 1)];
+    };
+    // one explicit step along a line of n cells from `first`, stride `stride`, no wall flux
+    const auto line_step = [&](int f, std::size_t first, std::size_t stride, std::size_t n,
+                               double lambda) {
+      double prev = at(f, first); // the old value of the cell before (the wall: itself)
+      for (std::size_t m = 0; m < n; ++m) {
+        double& v = at(f, first + m * stride);
+        const double old = v;
+        const double next = m + 1 < n ? at(f, first + (m + 1) * stride) : old;
+        v = old + lambda * ((next - old) - (old - prev));
+        prev = old;
+      }
+    };
+    const long lk0 = static_cast<long>(k0), lk1 = static_cast<long>(k1);
+    matchstick::detail::parallel_region([&] {
+      // x then y within each layer: the layers are independent
+      MATCHSTICK_OMP(omp for schedule(static))
+      for (long lk = lk0; lk < lk1; ++lk) {
+        const std::size_t base = static_cast<std::size_t>(lk) * nxy;
+        for (int f = 0; f < nf; ++f) {
+          for (int s = 0; s < steps_[0]; ++s)
+            for (std::size_t j = 0; j < ny; ++j) line_step(f, base + j * nx, 1, nx, lambda_[0]);
+          for (int s = 0; s < steps_[1]; ++s)
+            for (std::size_t i = 0; i < nx; ++i) line_step(f, base + i, nx, ny, lambda_[1]);
+        }
+      }
+      // z along each column of the block: the columns are independent
+      if (steps_[2] > 0) {
+        const long lnxy = static_cast<long>(nxy);
+        MATCHSTICK_OMP(omp for schedule(static))
+        for (long lc = 0; lc < lnxy; ++lc) {
+          const std::size_t c = static_cast<std::size_t>(lc);
+          for (int f = 0; f < nf; ++f)
+            for (int s = 0; s < steps_[2]; ++s) {
+              // the block's lower edge: the wall (no flux) or a cell still 0 outside the block
+              double prev = k0 == 0 ? at(f, c) : 0.0;
+              for (std::size_t k = k0; k < k1; ++k) {
+                double& v = at(f, k * nxy + c);
+                const double old = v;
+                const double next = k + 1 < k1 ? at(f, (k + 1) * nxy + c) : (k1 == nz ? old : 0.0);
+                v = old + lambda_[2] * ((next - old) - (old - prev));
+                prev = old;
+              }
+            }
+        }
+      }
+    });
+    // the reached cells join the lists (their τ, clear() and the restriction visit them)
+    for (std::size_t c = k0 * nxy; c < k1 * nxy; ++c)
+      if (!touched_flag_[c] &&
+          (V_[c] != 0.0 ||
+           (full && (mom_[c].Vu[0] != 0.0 || mom_[c].Vu[1] != 0.0 || mom_[c].Vu[2] != 0.0)))) {
+        touched_flag_[c] = 1;
+        touched_[0].push_back(static_cast<std::uint32_t>(c));
+      }
+  }
+
   /// The cells of one list back to 0 (and their moments when `moments`), the list emptied.
   void clear_list(std::vector<std::uint32_t>& list, bool moments) noexcept {
     for (const std::uint32_t c : list) {
@@ -463,9 +604,12 @@ private:
   double dV_ = 1.0;
   std::array<double, 3> inv_h_{1.0, 1.0, 1.0}; ///< 1/h of the fine cells
   double phi_max_ = 0.0;
-  bool mom_dirty_ = false;   ///< mom_ holds something clear() must reset
-  std::vector<double> V_;    ///< Σ w V_i per fine cell [m³]
-  std::vector<Moments> mom_; ///< Σ w V_i v_i and τ_p per fine cell
+  std::array<double, 3> sigma_{0.0, 0.0, 0.0};  ///< the kernel's σ per axis [m] (0: bare CIC)
+  std::array<int, 3> steps_{0, 0, 0};           ///< its diffusion steps per axis
+  std::array<double, 3> lambda_{0.0, 0.0, 0.0}; ///< and their λ
+  bool mom_dirty_ = false;                      ///< mom_ holds something clear() must reset
+  std::vector<double> V_;                       ///< Σ w V_i per fine cell [m³]
+  std::vector<Moments> mom_;                    ///< Σ w V_i v_i and τ_p per fine cell
   std::vector<std::uint8_t> touched_flag_;
   std::vector<std::vector<std::uint32_t>> touched_; ///< per deposition worker
   std::vector<std::size_t> layer_count_; ///< records per fine layer, a row per worker (the bands)
