@@ -376,3 +376,49 @@ TEST_CASE("solids field: the kernel's diffusion of a bed is conservative and the
   CHECK_THROWS_AS(f.set_kernel({0.01, 0.01, std::nan("")}), InputError);
   CHECK(f.kernel_steps() == std::array<int, 3>{0, 0, 0}); // nothing taken from a refused σ
 }
+
+TEST_CASE("solids field: deposits far apart in height diffuse as separate runs of layers",
+          "[solids_field]") {
+  // two elements 0.6 m apart on 2 mm layers (16 z steps: each run 33 layers around its deposit,
+  // the layers between never visited), and a third at the floor (its run meets the wall): each
+  // keeps its volume, its mean and its variance sigma^2 (the floor's reflected, so narrower)
+  SolidsField f(gas_grid, {8, 8, 50});
+  const std::array<double, 3> sigma{0.02, 0.015, 0.008};
+  f.set_kernel(sigma);
+  REQUIRE(f.kernel_steps()[2] == 16);
+  const StructuredGrid& g = f.grid();
+  const Vec3 a = g.centre(g.nx() / 2, g.ny() / 2, 100), b = g.centre(g.nx() / 3, g.ny() / 2, 400);
+  const Vec3 floor = g.centre(g.nx() / 2, g.ny() / 2, 0);
+  f.records() = {SolidsRecord{compact_cic_weights(g, a), 1e-6, Vec3(0, 0, 1)},
+                 SolidsRecord{compact_cic_weights(g, b), 3e-6, Vec3(0, 0, 1)},
+                 SolidsRecord{compact_cic_weights(g, floor), 2e-6, Vec3(0, 0, 1)}};
+  f.deposit_records(3, SolidsMoments::full, HarrisCrightonStress{});
+  double V[3] = {0, 0, 0}, m1[3] = {0, 0, 0}, m2[3] = {0, 0, 0};
+  std::size_t outside = 0;
+  for (std::size_t c = 0; c < g.cells(); ++c) {
+    const double v = f.cell_volume_of_solid(c);
+    if (v == 0.0) continue;
+    const int k = g.cell(c).k;
+    const int which = k < 50 ? 2 : (k < 250 ? 0 : 1);
+    const int centre = which == 0 ? 100 : (which == 1 ? 400 : 0);
+    outside += std::abs(k - centre) > 17; // beyond the 16 steps' reach (and the CIC's own cell)
+    const double z = g.centre(g.cell(c)).z();
+    V[which] += v;
+    m1[which] += v * z;
+    m2[which] += v * z * z;
+  }
+  CHECK(outside == 0);
+  CHECK(V[0] == Approx(1e-6).epsilon(1e-13));
+  CHECK(V[1] == Approx(3e-6).epsilon(1e-13));
+  CHECK(V[2] == Approx(2e-6).epsilon(1e-13));
+  const double h = g.spacing().z(), expect = sigma[2] * sigma[2] - h * h / 6.0;
+  for (int w = 0; w < 2; ++w) {
+    const double mean = m1[w] / V[w], var = m2[w] / V[w] - mean * mean;
+    CHECK(mean == Approx(w == 0 ? a.z() : b.z()).epsilon(1e-12));
+    CHECK(var == Approx(expect).epsilon(1e-9));
+  }
+  // at the floor: no volume below it, a half-Gaussian (reflected) spread above it
+  const double mean_f = m1[2] / V[2];
+  CHECK(mean_f > floor.z());
+  CHECK(m2[2] / V[2] - mean_f * mean_f < expect);
+}

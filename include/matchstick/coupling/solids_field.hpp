@@ -98,6 +98,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace matchstick::coupling {
@@ -156,6 +157,9 @@ public:
     mom_.assign(n, Moments{});
     touched_flag_.assign(n, 0);
     touched_.resize(static_cast<std::size_t>(std::max(1, matchstick::detail::max_threads())));
+    phi_part_.assign(touched_.size(), 0.0);
+    layer_held_.assign(static_cast<std::size_t>(fine_.nz()), 0);
+    runs_.reserve(static_cast<std::size_t>(fine_.nz()));
     for (auto& t : touched_) t.reserve(std::min<std::size_t>(n, 1u << 14));
     layer_count_.assign(touched_.size() * static_cast<std::size_t>(fine_.nz()), 0);
     dV_ = fine_.cell_volume();
@@ -245,7 +249,7 @@ public:
       clear();
       if (full) mom_dirty_ = true;
       deposit_band(0, count, 0, nz, full, touched_[0]);
-      if (smoothing()) smooth(full);
+      if (smoothing()) return full ? smooth(true, stress) : smooth(false, NoParticleStress{});
       if (full) return finish(stress);
       return finish(NoParticleStress{});
     }
@@ -284,11 +288,7 @@ public:
       phi_part[tid] = mine;
     }
     mom_dirty_ = full;
-    if (smooth_after) {
-      smooth(full);
-      if (full) return finish(stress);
-      return finish(NoParticleStress{});
-    }
+    if (smooth_after) return full ? smooth(true, stress) : smooth(false, NoParticleStress{});
     phi_max_ = *std::max_element(phi_part.begin(), phi_part.end());
     return phi_max_;
   }
@@ -462,25 +462,34 @@ private:
             {1.0 - cw.f[1], cw.f[1]},
             {1.0 - cw.f[2], cw.f[2]}};
   }
-  /// The kernel's diffusion (header) of V, and of Σ w V v when `full`, over the block of whole
-  /// layers that the deposit can reach: its touched layers widened by n_z on each side (so no
-  /// value reaches the block's edge before the last step, and nothing flows out of it); then every
-  /// cell of the block the diffusion reached is listed as touched (touched_[0]).
-  void smooth(bool full) {
+  /// The kernel's diffusion (header) of V, and of Σ w V v when `full`, over the runs of whole
+  /// layers that the deposit can reach: the layers holding a deposit, each widened by n_z on both
+  /// sides (a layer farther from every deposit stays 0, so nothing flows out of a run and each
+  /// run diffuses on its own). Then, per layer, every cell the diffusion reached is listed as
+  /// touched (in the list of the thread that finds it: the lists only say which cells to visit)
+  /// and τ_p of every listed cell is taken (finish()). Returns the largest φs,c.
+  template <ParticleStressModel Stress> double smooth(bool full, const Stress& stress) {
     const std::size_t nx = static_cast<std::size_t>(fine_.nx());
     const std::size_t ny = static_cast<std::size_t>(fine_.ny());
     const std::size_t nz = static_cast<std::size_t>(fine_.nz());
     const std::size_t nxy = nx * ny;
-    std::size_t klo = nz, khi = 0;
+    std::vector<std::uint8_t>& held = layer_held_;
+    std::fill(held.begin(), held.end(), std::uint8_t{0});
     for (const auto& list : touched_)
-      for (const std::uint32_t c : list) {
-        klo = std::min(klo, c / nxy);
-        khi = std::max(khi, c / nxy);
-      }
-    if (klo > khi) return; // nothing deposited
+      for (const std::uint32_t c : list) held[c / nxy] = 1;
     const auto nzs = static_cast<std::size_t>(steps_[2]);
-    const std::size_t k0 = klo > nzs ? klo - nzs : 0, k1 = std::min(nz, khi + 1 + nzs);
-    const int nf = full ? 4 : 1; // V, then Vu x, y, z
+    runs_.clear();
+    for (std::size_t k = 0; k < nz; ++k) {
+      if (!held[k]) continue;
+      const std::size_t a = k > nzs ? k - nzs : 0, b = std::min(nz, k + 1 + nzs);
+      if (!runs_.empty() && a <= runs_.back().second)
+        runs_.back().second = b;
+      else
+        runs_.emplace_back(a, b);
+    }
+    phi_max_ = 0.0;
+    if (runs_.empty()) return 0.0; // nothing deposited
+    const int nf = full ? 4 : 1;   // V, then Vu x, y, z
     const auto at = [this](int f, std::size_t c) -> double& {
       return f == 0 ? V_[c] : mom_[c].Vu[static_cast<std::size_t>(f - 1)];
     };
@@ -496,11 +505,16 @@ private:
         prev = old;
       }
     };
-    const long lk0 = static_cast<long>(k0), lk1 = static_cast<long>(k1);
+    constexpr std::size_t chunk = 64; // columns per z-pass work item
+    const long lnz = static_cast<long>(nz);
+    const long nchunks = static_cast<long>((nxy + chunk - 1) / chunk);
+    std::vector<double>& part = phi_part_;
+    std::fill(part.begin(), part.end(), 0.0);
     matchstick::detail::parallel_region([&] {
-      // x then y within each layer: the layers are independent
+      // x then y within each layer (only the layers holding a deposit hold anything yet)
       MATCHSTICK_OMP(omp for schedule(static))
-      for (long lk = lk0; lk < lk1; ++lk) {
+      for (long lk = 0; lk < lnz; ++lk) {
+        if (!held[static_cast<std::size_t>(lk)]) continue;
         const std::size_t base = static_cast<std::size_t>(lk) * nxy;
         for (int f = 0; f < nf; ++f) {
           for (int s = 0; s < steps_[0]; ++s)
@@ -509,35 +523,71 @@ private:
             for (std::size_t i = 0; i < nx; ++i) line_step(f, base + i, nx, ny, lambda_[1]);
         }
       }
-      // z along each column of the block: the columns are independent
+      // z along the columns of each run, a chunk of neighbouring columns at a time, layer by
+      // layer (each column's cells in the same order as alone)
       if (steps_[2] > 0) {
-        const long lnxy = static_cast<long>(nxy);
         MATCHSTICK_OMP(omp for schedule(static))
-        for (long lc = 0; lc < lnxy; ++lc) {
-          const std::size_t c = static_cast<std::size_t>(lc);
-          for (int f = 0; f < nf; ++f)
-            for (int s = 0; s < steps_[2]; ++s) {
-              // the block's lower edge: the wall (no flux) or a cell still 0 outside the block
-              double prev = k0 == 0 ? at(f, c) : 0.0;
-              for (std::size_t k = k0; k < k1; ++k) {
-                double& v = at(f, k * nxy + c);
-                const double old = v;
-                const double next = k + 1 < k1 ? at(f, (k + 1) * nxy + c) : (k1 == nz ? old : 0.0);
-                v = old + lambda_[2] * ((next - old) - (old - prev));
-                prev = old;
+        for (long ch = 0; ch < nchunks; ++ch) {
+          const std::size_t c0 = static_cast<std::size_t>(ch) * chunk;
+          const std::size_t m = std::min(chunk, nxy - c0);
+          double prev[chunk];
+          for (const auto& [k0, k1] : runs_)
+            for (int f = 0; f < nf; ++f)
+              for (int s = 0; s < steps_[2]; ++s) {
+                // the run's lower edge: the wall (no flux) or a cell that stays 0 below it
+                for (std::size_t i = 0; i < m; ++i) prev[i] = k0 == 0 ? at(f, c0 + i) : 0.0;
+                for (std::size_t k = k0; k < k1; ++k)
+                  for (std::size_t i = 0; i < m; ++i) {
+                    const std::size_t c = k * nxy + c0 + i;
+                    double& v = at(f, c);
+                    const double old = v;
+                    const double next = k + 1 < k1 ? at(f, c + nxy) : (k1 == nz ? old : 0.0);
+                    v = old + lambda_[2] * ((next - old) - (old - prev[i]));
+                    prev[i] = old;
+                  }
               }
-            }
         }
       }
-    });
-    // the reached cells join the lists (their τ, clear() and the restriction visit them)
-    for (std::size_t c = k0 * nxy; c < k1 * nxy; ++c)
-      if (!touched_flag_[c] &&
-          (V_[c] != 0.0 ||
-           (full && (mom_[c].Vu[0] != 0.0 || mom_[c].Vu[1] != 0.0 || mom_[c].Vu[2] != 0.0)))) {
-        touched_flag_[c] = 1;
-        touched_[0].push_back(static_cast<std::uint32_t>(c));
+      // the runs' layers (held[] widened, after the passes above have read it)
+      MATCHSTICK_OMP(omp single)
+      for (const auto& [k0, k1] : runs_)
+        for (std::size_t k = k0; k < k1; ++k) held[k] = 1;
+      // the reached cells join the lists (clear() and the restriction visit them), and τ_p
+      const auto tid = static_cast<std::size_t>(matchstick::detail::thread_num());
+      const auto nt = static_cast<std::size_t>(matchstick::detail::num_threads());
+      const bool own_list = nt <= touched_.size(); // (else one member lists them all, below)
+      double mine = 0.0;
+      const auto visit = [&](std::size_t k, std::vector<std::uint32_t>& list) {
+        for (std::size_t c = k * nxy; c < (k + 1) * nxy; ++c) {
+          if (!touched_flag_[c]) {
+            if (V_[c] == 0.0 &&
+                !(full && (mom_[c].Vu[0] != 0.0 || mom_[c].Vu[1] != 0.0 || mom_[c].Vu[2] != 0.0)))
+              continue;
+            touched_flag_[c] = 1;
+            list.push_back(static_cast<std::uint32_t>(c));
+          }
+          const double phi = V_[c] / dV_;
+          mine = std::max(mine, phi);
+          if constexpr (Stress::active) mom_[c].tau = stress.tau(phi);
+        }
+      };
+      if (own_list) {
+        MATCHSTICK_OMP(omp for schedule(static))
+        for (long lk = 0; lk < lnz; ++lk)
+          if (held[static_cast<std::size_t>(lk)])
+            visit(static_cast<std::size_t>(lk), touched_[tid]);
+        part[tid] = mine;
+      } else {
+        MATCHSTICK_OMP(omp single)
+        for (long lk = 0; lk < lnz; ++lk)
+          if (held[static_cast<std::size_t>(lk)]) visit(static_cast<std::size_t>(lk), touched_[0]);
+        MATCHSTICK_OMP(omp critical)
+        part[0] = std::max(part[0], mine);
       }
+    });
+    if constexpr (Stress::active) mom_dirty_ = true;
+    phi_max_ = *std::max_element(part.begin(), part.end());
+    return phi_max_;
   }
 
   /// The cells of one list back to 0 (and their moments when `moments`), the list emptied.
@@ -613,6 +663,9 @@ private:
   std::vector<std::uint8_t> touched_flag_;
   std::vector<std::vector<std::uint32_t>> touched_; ///< per deposition worker
   std::vector<std::size_t> layer_count_; ///< records per fine layer, a row per worker (the bands)
+  std::vector<double> phi_part_;         ///< smooth()'s largest φs per worker
+  std::vector<std::uint8_t> layer_held_; ///< smooth(): the layers holding a deposit
+  std::vector<std::pair<std::size_t, std::size_t>> runs_; ///< smooth(): their runs of layers
   std::vector<SolidsRecord> rec_;
 };
 
