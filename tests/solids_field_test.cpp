@@ -19,6 +19,13 @@ using namespace matchstick::coupling;
 
 namespace {
 const StructuredGrid gas_grid(5, 5, 30, 0.5, 0.5, 3.0); // the paper's
+
+/// 5000 cylinders squeezed into the bottom 0.15 m: a bed, most elements in a few gas cells.
+population_support::Population squeezed_bed() {
+  population_support::Population pop(gas_grid, 5000, 3);
+  for (std::size_t n = 0; n < pop.P.size(); ++n) pop.P.x_w[n].z() *= 0.05;
+  return pop;
+}
 } // namespace
 
 TEST_CASE("solids field: volume is conserved onto the fine and the gas cells", "[solids_field]") {
@@ -63,8 +70,7 @@ TEST_CASE("solids field: the parallel deposition of a population is the serial o
   // 5000 cylinders squeezed into the bottom 0.15 m (a bed: most elements in a few gas cells),
   // deposited element by element with deposit() and with deposit_cylinders on 1, 2 and 3 threads
   threads_test::ThreadsGuard guard;
-  population_support::Population pop(gas_grid, 5000, 3);
-  for (std::size_t n = 0; n < pop.P.size(); ++n) pop.P.x_w[n].z() *= 0.05;
+  const population_support::Population pop = squeezed_bed();
   constexpr int N = 10;
   const HarrisCrightonStress stress{};
   SolidsField serial(gas_grid, {4, 4, 25});
@@ -211,36 +217,84 @@ TEST_CASE("packing correction: isolated, entering and leaving a packed bed", "[s
   }
 }
 
-TEST_CASE("solids field: the packing correction's sample is sample()'s numerators",
+namespace {
+/// The trilinear interpolant at x of cell values q(i, j, k) on the cell centres of g, and its
+/// gradient, written out here from the definition (not from SolidsField or deposition.hpp):
+/// along an axis within half a cell of a wall, the wall cell's value and no gradient.
+struct Trilinear {
+  double value = 0.0;
+  Vec3 grad = Vec3::Zero();
+};
+template <class Q> Trilinear trilinear(const StructuredGrid& g, const Vec3& x, Q q) {
+  const int n[3] = {g.nx(), g.ny(), g.nz()};
+  int lo[3], hi[3];
+  double f[3];
+  bool steps[3];
+  for (int a = 0; a < 3; ++a) {
+    const double s = x[a] / g.spacing()[a] - 0.5;
+    steps[a] = s > 0.0 && s < n[a] - 1;
+    lo[a] = steps[a] ? static_cast<int>(std::floor(s)) : (s <= 0.0 ? 0 : n[a] - 1);
+    hi[a] = steps[a] ? lo[a] + 1 : lo[a];
+    f[a] = steps[a] ? s - std::floor(s) : 0.0;
+  }
+  Trilinear t;
+  for (int c = 0; c < 2; ++c)
+    for (int b = 0; b < 2; ++b)
+      for (int a = 0; a < 2; ++a) {
+        const int ijk[3] = {a ? hi[0] : lo[0], b ? hi[1] : lo[1], c ? hi[2] : lo[2]};
+        const double v = q(g.index(ijk[0], ijk[1], ijk[2]));
+        const double w[3] = {a ? f[0] : 1 - f[0], b ? f[1] : 1 - f[1], c ? f[2] : 1 - f[2]};
+        const double dw[3] = {a ? 1.0 : -1.0, b ? 1.0 : -1.0, c ? 1.0 : -1.0}; // d w / d f
+        t.value += w[0] * w[1] * w[2] * v;
+        t.grad[0] += steps[0] ? dw[0] * w[1] * w[2] * v / g.spacing()[0] : 0.0;
+        t.grad[1] += steps[1] ? w[0] * dw[1] * w[2] * v / g.spacing()[1] : 0.0;
+        t.grad[2] += steps[2] ? w[0] * w[1] * dw[2] * v / g.spacing()[2] : 0.0;
+      }
+  return t;
+}
+} // namespace
+
+TEST_CASE("solids field: the packing correction's sample is the trilinear interpolant of the "
+          "cells",
           "[solids_field]") {
-  // packing_sample(cw) returns φs, ΔV_f ∇φs, ∇τ, Σ w V u and Σ w V: the same interpolant as
-  // sample(), at points inside, near the side walls and the floor (an axis that does not step)
+  // packing_sample(cw) returns φs, ΔV_f ∇φs, ∇τ, Σ w V u and Σ w V; against the interpolant of
+  // the cells' V and τ written out in this file, at points inside, near the side walls and the
+  // floor (an axis that does not step); ū of a field of one velocity is that velocity
   SolidsField f(gas_grid, {4, 4, 25});
   RandomStream rng(5, 3, 0);
+  const Vec3 v(0.4, -0.7, 1.3);
   for (int e = 0; e < 600; ++e) {
     const Vec3 x(rng.uniform(0.0, 0.2), rng.uniform(0.0, 0.3), rng.uniform(0.0, 0.05));
-    f.deposit(x, 2e-7, Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0, 2)));
+    f.deposit(x, 2e-7, v);
   }
   const double phi_max = f.finish(HarrisCrightonStress{});
   REQUIRE(phi_max > 0.1);
-  const double dV = f.grid().cell_volume();
-  int walls = 0;
+  const StructuredGrid& g = f.grid();
+  const double dV = g.cell_volume();
+  const auto V = [&](std::size_t c) { return f.cell_volume_of_solid(c); };
+  const auto tau = [&](std::size_t c) { return f.tau(c); };
+  int walls = 0, stressed = 0;
   for (int t = 0; t < 300; ++t) {
     const Vec3 x(rng.uniform(0.0, 0.21), rng.uniform(0.0, 0.31), rng.uniform(0.0, 0.055));
-    const CompactCellWeights cw = compact_cic_weights(f.grid(), x);
+    const CompactCellWeights cw = compact_cic_weights(g, x);
     walls += cw.steps != 7u;
-    const SolidsSample s = f.sample(cw);
     const PackingSample p = f.packing_sample(cw);
-    CHECK(p.phi_s == Approx(s.phi_s).epsilon(1e-12).margin(1e-15));
-    CHECK(p.weight_volume == Approx(s.weight_volume).epsilon(1e-12).margin(1e-22));
+    const Trilinear rV = trilinear(g, x, V), rT = trilinear(g, x, tau);
+    stressed += rT.grad.norm() > 0.0;
+    CHECK(p.phi_s == Approx(rV.value / dV).epsilon(1e-12).margin(1e-15));
+    CHECK(p.weight_volume == Approx(rV.value).epsilon(1e-12).margin(1e-22));
     for (int a = 0; a < 3; ++a) {
-      CHECK(p.grad_V[a] / dV == Approx(s.grad_phi[a]).epsilon(1e-10).margin(1e-9));
-      CHECK(p.grad_tau[a] == Approx(s.grad_tau[a]).epsilon(1e-10).margin(1e-12));
-      if (s.weight_volume > 0.0)
-        CHECK(p.Vu[a] == Approx(s.weight_volume * s.u_mean[a]).epsilon(1e-10).margin(1e-20));
+      CHECK(p.grad_V[a] == Approx(rV.grad[a]).epsilon(1e-10).margin(1e-14));
+      CHECK(p.grad_tau[a] == Approx(rT.grad[a]).epsilon(1e-10).margin(1e-10));
+      CHECK(p.Vu[a] == Approx(v[a] * rV.value).epsilon(1e-10).margin(1e-22));
     }
+    // sample() is the same interpolant, divided out
+    const SolidsSample s = f.sample(x);
+    CHECK(s.phi_s == p.phi_s);
+    if (s.weight_volume > 0.0) CHECK((s.u_mean - v).norm() < 1e-12);
   }
-  CHECK(walls > 10); // some points within half a fine cell of a wall or the floor
+  CHECK(walls > 10);     // some points within half a fine cell of a wall or the floor
+  CHECK(stressed > 100); // and most where the stress has a gradient
 }
 
 namespace {
@@ -320,8 +374,7 @@ TEST_CASE("solids field: the kernel's diffusion of a bed is conservative and the
           "thread count",
           "[solids_field]") {
   threads_test::ThreadsGuard guard;
-  population_support::Population pop(gas_grid, 5000, 3);
-  for (std::size_t n = 0; n < pop.P.size(); ++n) pop.P.x_w[n].z() *= 0.05;
+  const population_support::Population pop = squeezed_bed();
   constexpr int N = 10;
   const HarrisCrightonStress stress{};
   double V_total = 0.0;
@@ -380,45 +433,89 @@ TEST_CASE("solids field: the kernel's diffusion of a bed is conservative and the
 TEST_CASE("solids field: deposits far apart in height diffuse as separate runs of layers",
           "[solids_field]") {
   // two elements 0.6 m apart on 2 mm layers (16 z steps: each run 33 layers around its deposit,
-  // the layers between never visited), and a third at the floor (its run meets the wall): each
-  // keeps its volume, its mean and its variance sigma^2 (the floor's reflected, so narrower)
-  SolidsField f(gas_grid, {8, 8, 50});
+  // the layers between never visited), one at the floor and one at the top (their runs meet the
+  // walls): each keeps its volume, the inner two their mean and variance sigma^2 (the walls'
+  // reflect, so narrower); every reached cell is listed, has its tau, and the next deposit
+  // clears it; the same on 1, 2 and 3 threads, and on a team larger than the field was built for
+  threads_test::ThreadsGuard guard;
   const std::array<double, 3> sigma{0.02, 0.015, 0.008};
-  f.set_kernel(sigma);
-  REQUIRE(f.kernel_steps()[2] == 16);
-  const StructuredGrid& g = f.grid();
-  const Vec3 a = g.centre(g.nx() / 2, g.ny() / 2, 100), b = g.centre(g.nx() / 3, g.ny() / 2, 400);
-  const Vec3 floor = g.centre(g.nx() / 2, g.ny() / 2, 0);
-  f.records() = {SolidsRecord{compact_cic_weights(g, a), 1e-6, Vec3(0, 0, 1)},
-                 SolidsRecord{compact_cic_weights(g, b), 3e-6, Vec3(0, 0, 1)},
-                 SolidsRecord{compact_cic_weights(g, floor), 2e-6, Vec3(0, 0, 1)}};
-  f.deposit_records(3, SolidsMoments::full, HarrisCrightonStress{});
-  double V[3] = {0, 0, 0}, m1[3] = {0, 0, 0}, m2[3] = {0, 0, 0};
-  std::size_t outside = 0;
-  for (std::size_t c = 0; c < g.cells(); ++c) {
-    const double v = f.cell_volume_of_solid(c);
-    if (v == 0.0) continue;
-    const int k = g.cell(c).k;
-    const int which = k < 50 ? 2 : (k < 250 ? 0 : 1);
-    const int centre = which == 0 ? 100 : (which == 1 ? 400 : 0);
-    outside += std::abs(k - centre) > 17; // beyond the 16 steps' reach (and the CIC's own cell)
-    const double z = g.centre(g.cell(c)).z();
-    V[which] += v;
-    m1[which] += v * z;
-    m2[which] += v * z * z;
+  const HarrisCrightonStress stress{};
+  std::vector<double> V_ref, tau_ref;
+  for (const int threads : {1, 2, 3, -2}) { // −2: built on 1 thread, run on 2
+    threads_test::set_threads(threads < 0 ? 1 : threads);
+    SolidsField f(gas_grid, {8, 8, 50});
+    if (threads < 0) threads_test::set_threads(-threads);
+    f.set_kernel(sigma);
+    REQUIRE(f.kernel_steps()[2] == 16);
+    const StructuredGrid& g = f.grid();
+    const int top = g.nz() - 1;
+    const Vec3 a = g.centre(g.nx() / 2, g.ny() / 2, 100), b = g.centre(g.nx() / 3, g.ny() / 2, 400);
+    const Vec3 floor = g.centre(g.nx() / 2, g.ny() / 2, 0), roof = g.centre(3, 5, top);
+    const double Vs[4] = {1e-6, 3e-6, 2e-6, 4e-6};
+    const int centre[4] = {100, 400, 0, top};
+    f.records() = {SolidsRecord{compact_cic_weights(g, a), Vs[0], Vec3(0, 0, 1)},
+                   SolidsRecord{compact_cic_weights(g, b), Vs[1], Vec3(0, 0, 1)},
+                   SolidsRecord{compact_cic_weights(g, floor), Vs[2], Vec3(0, 0, 1)},
+                   SolidsRecord{compact_cic_weights(g, roof), Vs[3], Vec3(0, 0, 1)}};
+    const double phi_max = f.deposit_records(4, SolidsMoments::full, stress);
+    double V[4] = {0, 0, 0, 0}, m1[4] = {0, 0, 0, 0}, m2[4] = {0, 0, 0, 0};
+    std::size_t outside = 0, nonzero = 0, wrong_tau = 0;
+    double largest = 0.0;
+    std::vector<double> Vc(g.cells()), tc(g.cells());
+    for (std::size_t c = 0; c < g.cells(); ++c) {
+      const double v = f.cell_volume_of_solid(c);
+      Vc[c] = v, tc[c] = f.tau(c);
+      if (v == 0.0) {
+        wrong_tau += tc[c] != 0.0;
+        continue;
+      }
+      ++nonzero;
+      largest = std::max(largest, v / g.cell_volume());
+      wrong_tau += tc[c] != stress.tau(v / g.cell_volume());
+      const int k = g.cell(c).k;
+      const int which = k < 50 ? 2 : (k < 250 ? 0 : (k < 1000 ? 1 : 3));
+      outside += std::abs(k - centre[which]) > 17; // the 16 steps' reach (and the CIC's cell)
+      const double z = g.centre(g.cell(c)).z();
+      V[which] += v;
+      m1[which] += v * z;
+      m2[which] += v * z * z;
+    }
+    INFO("threads " << threads);
+    CHECK(outside == 0);
+    CHECK(wrong_tau == 0);
+    CHECK(f.touched() >= nonzero);
+    CHECK(phi_max == largest);
+    for (int w = 0; w < 4; ++w) CHECK(V[w] == Approx(Vs[w]).epsilon(1e-13));
+    std::vector<double> V_s;
+    f.restrict_volume(V_s);
+    double coarse = 0.0;
+    for (double v : V_s) coarse += v;
+    CHECK(coarse == Approx(1e-5).epsilon(1e-13));
+    const double h = g.spacing().z(), expect = sigma[2] * sigma[2] - h * h / 6.0;
+    for (int w = 0; w < 2; ++w) {
+      const double mean = m1[w] / V[w], var = m2[w] / V[w] - mean * mean;
+      CHECK(mean == Approx(w == 0 ? a.z() : b.z()).epsilon(1e-12));
+      CHECK(var == Approx(expect).epsilon(1e-9));
+    }
+    // at the walls: no volume beyond them, a reflected (narrower) spread inside
+    for (int w = 2; w < 4; ++w) {
+      const double mean = m1[w] / V[w];
+      CHECK((w == 2 ? mean > floor.z() : mean < roof.z()));
+      CHECK(m2[w] / V[w] - mean * mean < expect);
+    }
+    if (V_ref.empty()) {
+      V_ref = Vc, tau_ref = tc;
+    } else {
+      CHECK(Vc == V_ref);
+      CHECK(tc == tau_ref);
+    }
+    // the next deposit (one element elsewhere) clears every cell the runs reached
+    f.records() = {SolidsRecord{compact_cic_weights(g, g.centre(4, 4, 700)), 1e-6, Vec3::Zero()}};
+    f.deposit_records(1, SolidsMoments::full, stress);
+    std::size_t stale = 0;
+    for (std::size_t c = 0; c < g.cells(); ++c)
+      if (std::abs(g.cell(c).k - 700) > 17)
+        stale += f.cell_volume_of_solid(c) != 0.0 || f.tau(c) != 0.0;
+    CHECK(stale == 0);
   }
-  CHECK(outside == 0);
-  CHECK(V[0] == Approx(1e-6).epsilon(1e-13));
-  CHECK(V[1] == Approx(3e-6).epsilon(1e-13));
-  CHECK(V[2] == Approx(2e-6).epsilon(1e-13));
-  const double h = g.spacing().z(), expect = sigma[2] * sigma[2] - h * h / 6.0;
-  for (int w = 0; w < 2; ++w) {
-    const double mean = m1[w] / V[w], var = m2[w] / V[w] - mean * mean;
-    CHECK(mean == Approx(w == 0 ? a.z() : b.z()).epsilon(1e-12));
-    CHECK(var == Approx(expect).epsilon(1e-9));
-  }
-  // at the floor: no volume below it, a half-Gaussian (reflected) spread above it
-  const double mean_f = m1[2] / V[2];
-  CHECK(mean_f > floor.z());
-  CHECK(m2[2] / V[2] - mean_f * mean_f < expect);
 }

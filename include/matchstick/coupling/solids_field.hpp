@@ -78,7 +78,7 @@
 // neighbours, and the distributor bears the bed through the wall collisions.
 //
 // Units SI. Allocation only in the constructor, and in the touched lists until they have held
-// the most cells a deposit reached (with a kernel: its whole block of layers); none per step
+// the most cells a deposit reached (with a kernel: its runs of layers); none per step
 // after that.
 #pragma once
 
@@ -95,6 +95,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -160,6 +161,8 @@ public:
     phi_part_.assign(touched_.size(), 0.0);
     layer_held_.assign(static_cast<std::size_t>(fine_.nz()), 0);
     runs_.reserve(static_cast<std::size_t>(fine_.nz()));
+    layers_.reserve(static_cast<std::size_t>(fine_.nz()));
+    run_layers_.reserve(static_cast<std::size_t>(fine_.nz()));
     for (auto& t : touched_) t.reserve(std::min<std::size_t>(n, 1u << 14));
     layer_count_.assign(touched_.size() * static_cast<std::size_t>(fine_.nz()), 0);
     dV_ = fine_.cell_volume();
@@ -332,58 +335,23 @@ public:
     return sample(compact_cic_weights(fine_, x));
   }
 
-  /// Everything at the point whose fine-grid CIC weights are cw (a deposition record's: the
-  /// packing correction reads the records instead of recomputing the elements' positions).
+  /// Everything at the point whose fine-grid CIC weights are cw: packing_sample() with ū's
+  /// division and ∇φs's 1/ΔV_f (one interpolant: the correction reads packing_sample directly).
   SolidsSample sample(const CompactCellWeights& cw) const noexcept {
-    // the eight cells, x fastest: m = a + 2b + 4c is cell (i0 + a, j0 + b, k0 + c), or the first
-    // cell again along an axis that does not step (within half a fine cell of a wall), where the
-    // differences below, and so the gradient along that axis, are then exactly 0
-    const Stencil st = stencil(cw);
-    const std::size_t sx = st.sx, sy = st.sy, sz = st.sz;
-    double cV[8], cT[8], cU[3][8];
-    for (std::size_t m = 0; m < 8; ++m) {
-      const std::size_t ci = cw.base + (m & 1u) * sx + ((m >> 1) & 1u) * sy + (m >> 2) * sz;
-      const Moments& k = mom_[ci];
-      cV[m] = V_[ci];
-      cT[m] = k.tau;
-      cU[0][m] = k.Vu[0];
-      cU[1][m] = k.Vu[1];
-      cU[2][m] = k.Vu[2];
-    }
-    const double(&wx)[2] = st.wx, (&wy)[2] = st.wy, (&wz)[2] = st.wz;
-    // the weights of the cells' pairs along each axis (the other two axes' products)
-    const double wyz[4] = {wy[0] * wz[0], wy[1] * wz[0], wy[0] * wz[1], wy[1] * wz[1]};
-    const double wxz[4] = {wx[0] * wz[0], wx[1] * wz[0], wx[0] * wz[1], wx[1] * wz[1]};
-    const double wxy[4] = {wx[0] * wy[0], wx[1] * wy[0], wx[0] * wy[1], wx[1] * wy[1]};
-    // trilinear value, and its gradient (the derivative of the weights: differences over h)
-    const auto value = [&](const double* c) {
-      double v = 0.0;
-      for (std::size_t q = 0; q < 4; ++q) v += wyz[q] * (wx[0] * c[2 * q] + wx[1] * c[2 * q + 1]);
-      return v;
-    };
-    const auto gradient = [&](const double* c) {
-      double gx = 0.0, gy = 0.0, gz = 0.0;
-      for (std::size_t q = 0; q < 4; ++q) {
-        gx += wyz[q] * (c[2 * q + 1] - c[2 * q]);       // pairs along x
-        const std::size_t my = (q & 1u) + 4 * (q >> 1); // (a, k) → cell (a, 0, k)
-        gy += wxz[q] * (c[my + 2] - c[my]);             // pairs along y
-        gz += wxy[q] * (c[q + 4] - c[q]);               // pairs along z
-      }
-      return Vec3(gx * inv_h_[0], gy * inv_h_[1], gz * inv_h_[2]);
-    };
+    const PackingSample p = packing_sample(cw);
     SolidsSample out;
-    const double V = value(cV);
-    out.phi_s = V / dV_;
-    out.grad_phi = gradient(cV) / dV_;
-    out.grad_tau = gradient(cT);
-    out.weight_volume = V;
-    if (V > 0.0) out.u_mean = Vec3(value(cU[0]), value(cU[1]), value(cU[2])) / V;
+    out.phi_s = p.phi_s;
+    out.grad_phi = p.grad_V / dV_;
+    out.grad_tau = p.grad_tau;
+    out.weight_volume = p.weight_volume;
+    if (p.weight_volume > 0.0) out.u_mean = p.Vu / p.weight_volume;
     return out;
   }
 
   /// What the packing correction reads at the point whose fine-grid CIC weights are cw: the
-  /// trilinear φs, ∇V, ∇τ and the numerator and denominator of ū (sample() without ū's
-  /// divisions and without the 1/ΔV_f scale of ∇φs).
+  /// trilinear φs, ∇V, ∇τ and the numerator and denominator of ū. Along an axis that does not
+  /// step (within half a fine cell of a wall) both cells are the wall's, so the gradient there
+  /// is exactly 0.
   PackingSample packing_sample(const CompactCellWeights& cw) const noexcept {
     const Stencil st = stencil(cw);
     const std::size_t sx = st.sx, sy = st.sy, sz = st.sz;
@@ -489,7 +457,14 @@ private:
     }
     phi_max_ = 0.0;
     if (runs_.empty()) return 0.0; // nothing deposited
-    const int nf = full ? 4 : 1;   // V, then Vu x, y, z
+    // the held layers, then (below) the runs' layers, as lists: the threads share them evenly
+    layers_.clear();
+    for (std::size_t k = 0; k < nz; ++k)
+      if (held[k]) layers_.push_back(k);
+    run_layers_.clear();
+    for (const auto& [k0, k1] : runs_)
+      for (std::size_t k = k0; k < k1; ++k) run_layers_.push_back(k);
+    const int nf = full ? 4 : 1; // V, then Vu x, y, z
     const auto at = [this](int f, std::size_t c) -> double& {
       return f == 0 ? V_[c] : mom_[c].Vu[static_cast<std::size_t>(f - 1)];
     };
@@ -506,16 +481,18 @@ private:
       }
     };
     constexpr std::size_t chunk = 64; // columns per z-pass work item
-    const long lnz = static_cast<long>(nz);
+    const long nheld = static_cast<long>(layers_.size()),
+               nrun = static_cast<long>(run_layers_.size());
+    std::exception_ptr failure;
     const long nchunks = static_cast<long>((nxy + chunk - 1) / chunk);
     std::vector<double>& part = phi_part_;
     std::fill(part.begin(), part.end(), 0.0);
     matchstick::detail::parallel_region([&] {
       // x then y within each layer (only the layers holding a deposit hold anything yet)
       MATCHSTICK_OMP(omp for schedule(static))
-      for (long lk = 0; lk < lnz; ++lk) {
-        if (!held[static_cast<std::size_t>(lk)]) continue;
-        const std::size_t base = static_cast<std::size_t>(lk) * nxy;
+      for (long l = 0; l < nheld; ++l) {
+        const std::size_t lk = layers_[static_cast<std::size_t>(l)];
+        const std::size_t base = lk * nxy;
         for (int f = 0; f < nf; ++f) {
           for (int s = 0; s < steps_[0]; ++s)
             for (std::size_t j = 0; j < ny; ++j) line_step(f, base + j * nx, 1, nx, lambda_[0]);
@@ -548,10 +525,6 @@ private:
               }
         }
       }
-      // the runs' layers (held[] widened, after the passes above have read it)
-      MATCHSTICK_OMP(omp single)
-      for (const auto& [k0, k1] : runs_)
-        for (std::size_t k = k0; k < k1; ++k) held[k] = 1;
       // the reached cells join the lists (clear() and the restriction visit them), and τ_p
       const auto tid = static_cast<std::size_t>(matchstick::detail::thread_num());
       const auto nt = static_cast<std::size_t>(matchstick::detail::num_threads());
@@ -571,20 +544,28 @@ private:
           if constexpr (Stress::active) mom_[c].tau = stress.tau(phi);
         }
       };
+      // (a push_back that throws is carried out of the region and rethrown after it)
+      const auto visit_caught = [&](std::size_t k, std::vector<std::uint32_t>& list) {
+        try {
+          visit(k, list);
+        } catch (...) {
+          MATCHSTICK_OMP(omp critical)
+          if (!failure) failure = std::current_exception();
+        }
+      };
       if (own_list) {
         MATCHSTICK_OMP(omp for schedule(static))
-        for (long lk = 0; lk < lnz; ++lk)
-          if (held[static_cast<std::size_t>(lk)])
-            visit(static_cast<std::size_t>(lk), touched_[tid]);
+        for (long l = 0; l < nrun; ++l)
+          visit_caught(run_layers_[static_cast<std::size_t>(l)], touched_[tid]);
         part[tid] = mine;
       } else {
         MATCHSTICK_OMP(omp single)
-        for (long lk = 0; lk < lnz; ++lk)
-          if (held[static_cast<std::size_t>(lk)]) visit(static_cast<std::size_t>(lk), touched_[0]);
+        for (const std::size_t k : run_layers_) visit_caught(k, touched_[0]);
         MATCHSTICK_OMP(omp critical)
         part[0] = std::max(part[0], mine);
       }
     });
+    if (failure) std::rethrow_exception(failure);
     if constexpr (Stress::active) mom_dirty_ = true;
     phi_max_ = *std::max_element(part.begin(), part.end());
     return phi_max_;
@@ -666,6 +647,8 @@ private:
   std::vector<double> phi_part_;         ///< smooth()'s largest φs per worker
   std::vector<std::uint8_t> layer_held_; ///< smooth(): the layers holding a deposit
   std::vector<std::pair<std::size_t, std::size_t>> runs_; ///< smooth(): their runs of layers
+  std::vector<std::size_t> layers_;                       ///< smooth(): the held layers
+  std::vector<std::size_t> run_layers_;                   ///< smooth(): the runs' layers
   std::vector<SolidsRecord> rec_;
 };
 
