@@ -137,11 +137,14 @@ public:
     stress_.params.P_s = cfg_.packing_pressure;
     stress_.params.beta = cfg_.packing_exponent;
     stress_.params.phi_cp = cfg_.packing_limit_value();
-    if (cfg_.solids_field_on())
+    if (cfg_.solids_field_on()) {
       solids_ = SolidsField(grid_, {static_cast<int>(cfg_.deposition_refinement[0]),
                                     static_cast<int>(cfg_.deposition_refinement[1]),
                                     static_cast<int>(cfg_.deposition_refinement[2])});
-    if (cfg_.solids_field_on()) solids_.set_kernel(cfg_.solids_kernel);
+      static_assert(SolidsField::max_kernel_cells == max_solids_kernel_cells,
+                    "the config's kernel limit is the field's");
+      solids_.set_kernel(cfg_.solids_kernel);
+    }
     seen_cells_.assign(grid_.cells(), SeenTurbulence{});
     impulse_ = make_impulse();
     feed_.Lx = cfg_.riser[0];

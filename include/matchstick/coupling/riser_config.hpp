@@ -74,6 +74,9 @@ inline constexpr double max_particle_steps = 1e9;
 /// The smallest inlet Reynolds number U D_h/νg: the gas model (k–ε with wall functions) is a
 /// model of turbulent duct flow, laminar below about 2300.
 inline constexpr double min_inlet_reynolds = 2300.0;
+/// The widest solids-field kernel σ in fine cells per axis (SolidsField::max_kernel_cells, the
+/// same number: riser.hpp asserts it; at most 64 diffusion steps).
+inline constexpr double max_solids_kernel_cells = 8.0;
 
 /// The model bundle (models.hpp): the defaults of the value roles below follow it.
 enum class ModelKind { paper, sound };
@@ -335,7 +338,7 @@ struct RiserConfig {
       fine *= static_cast<double>(deposition_refinement[a]) * static_cast<double>(grid[a]);
     if (solids_field_on())
       require_range("deposition-refinement (fine cells in all, rx ny ry ny rz nz)", fine, 1.0, 5e7);
-    // The solids field's kernel: at most 8 fine cells (64 diffusion steps) per axis.
+    // The solids field's kernel: at most max_solids_kernel_cells fine cells per axis.
     if (solids_field_on())
       for (std::size_t a = 0; a < 3; ++a) {
         const char* sk[3] = {"solids-kernel.sx (at most 8 fine cells)",
@@ -343,7 +346,7 @@ struct RiserConfig {
                              "solids-kernel.sz (at most 8 fine cells)"};
         const double h = riser[a] / (static_cast<double>(grid[a]) *
                                      static_cast<double>(deposition_refinement[a]));
-        require_range(sk[a], solids_kernel[a], 0.0, 8.0 * h, "m");
+        require_range(sk[a], solids_kernel[a], 0.0, max_solids_kernel_cells * h, "m");
       }
     // stats-at: the instants replace the periodic sampling, each on a step of its own
     if (!stats_at.empty()) {
