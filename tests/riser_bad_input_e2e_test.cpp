@@ -39,6 +39,10 @@ TEST_CASE("bad values on the command line") {
       {"--slenderness 0", "slenderness = 0"},
       {"--particles 0", "particles = 0"},
       {"--particles -5", "particles = -5"},
+      {"--parcel-weight 0.5", "parcel-weight = 0.5 is outside the allowed range [1, 1000000]"},
+      {"--parcel-weight 2e6", "parcel-weight = 2000000 is outside the allowed range"},
+      {"--parcel-weight two", "parcel-weight = \"two\""},
+      {"--particles 20000 --parcel-weight 2", "collision probability"}, // real n = N W (20000 runs)
       {"--end-time 0", "end-time = 0 s"},
       {"--end-time -1", "end-time = -1 s"},
       {"--inlet-velocity 0", "inlet-velocity = 0 m/s"},

@@ -385,6 +385,8 @@ inline constexpr std::array case_keys{
                                       "at the end)").driver(),
   key<&RiserConfig::particles>("particles", "number of cylinders N")
       .at_least_as(+[](const RiserConfig& c) { return c.no_particles ? 0.0 : 1.0; }).at_most(1e6),
+  key<&RiserConfig::parcel_weight>("parcel-weight", "real cylinders per simulated one W (a "
+                                   "parcel): the real inventory is N W").at_least(1).at_most(1e6),
   key<&RiserConfig::no_particles>("no-particles", "gas alone (no cylinders)")
       .as_flag("--no-particles", true).listed(InSummary::none),
   key<&RiserConfig::slenderness>("slenderness", "RT = L/d").at_least(1).at_most(100),

@@ -239,7 +239,9 @@ struct ElementExchange {
 
 /// Each record's −F Δt, k Δt, k v Δt into its cells that lie in `cells`, in record order (the
 /// momentum the elements received is impulse_w; the gas gets minus it, Eq. 2). The time Δt is
-/// not added to acc.time: the step that accumulates does that once.
+/// not added to acc.time: the step that accumulates does that once. With parcels of W real
+/// cylinders each (RiserConfig::parcel_weight) the caller passes W Δt for dt: every record then
+/// stands for W elements (W = 1 leaves the sums bitwise as they are).
 inline void deposit_exchange(CouplingAccumulator& acc, const StructuredGrid& grid,
                              std::span<const ElementExchange> ex, double dt,
                              CellRange cells) noexcept {

@@ -362,15 +362,17 @@ inline void advance_bodies(CylinderParticles& P, ParticleRange r, double dt,
 }
 
 /// Phase 5b: the element volumes of the particles of r at their current positions into V_s
-/// (Eq. 1; the caller clears V_s first). Serial in the riser: it runs once per gas step.
+/// (Eq. 1; the caller clears V_s first), each times `weight`, the real cylinders a simulated one
+/// stands for (a parcel's W; 1: bitwise the plain volumes). Serial in the riser: it runs once per
+/// gas step.
 inline void deposit_volume(CouplingAccumulator& acc, const StructuredGrid& grid,
-                           const CylinderParticles& P, ParticleRange r) {
+                           const CylinderParticles& P, ParticleRange r, double weight = 1.0) {
   ElementGeometry geo;
   for (std::size_t n = r.begin; n < r.end; ++n) {
     const Cylinder& cyl = geo.of(P, n);
     const Vec3 p = P.axis(n);
     for (int i = 0; i < n_elements; ++i)
-      acc.deposit_volume(cic_weights(grid, P.x_w[n] + cyl.a(i) * p), cyl.V(i));
+      acc.deposit_volume(cic_weights(grid, P.x_w[n] + cyl.a(i) * p), weight * cyl.V(i));
   }
 }
 

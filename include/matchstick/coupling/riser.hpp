@@ -17,6 +17,13 @@
 // below the gas–particle relaxation time at the riser's loading (φs ≲ 0.1: K/(φg ρg) ≲ 60 s⁻¹,
 // Δt_gas = 10 ms).
 //
+// Parcels (RiserConfig::parcel_weight W, 1 by default): each simulated cylinder stands for W real
+// ones (the MP-PIC parcel; Andrews & O'Rourke 1996, Int. J. Multiphase Flow 22:379). W multiplies
+// every deposit — the volume of Eq. (1), the solids field of the particle-scale voidage and the
+// particle stress, the exchange of Eq. (2) and the K_sg of Eqs. (17)–(18) — and the number
+// density of the pairing, n = W N/ΔV (Eq. 27); a parcel moves as one real cylinder, so its drag,
+// wall collisions and dispersion are those of one. The hold-up, the packed height and the exits
+// of the outputs count real cylinders (× W). W = 1 is bitwise the unweighted model.
 // Particles are fed at the base (feed.hpp) and leave through the open top (centroid above Lz);
 // in circulating mode each one that leaves is re-fed at once (inventory N). Feed-to-exit times are
 // recorded by the radial region of the exit point (riser_statistics.hpp). Statistics are sampled
@@ -104,7 +111,7 @@ struct RiserCounters {
   std::int64_t gas_steps = 0;     ///< gas steps done
   std::uint64_t feed_counter = 0; ///< feeds so far (keys the feed streams)
   std::uint64_t fed = 0;          ///< cylinders fed (initial + re-fed)
-  std::uint64_t exited = 0;       ///< cylinders that left through the top
+  std::uint64_t exited = 0;       ///< cylinders that left through the top (simulated: × W real)
   std::uint64_t particle_collisions = 0;
   std::uint64_t wall_collisions = 0;
   std::uint64_t adhesive_impulses = 0;   ///< impulses with P·n < 0 (SmithImpulse), pairs + walls
@@ -169,10 +176,12 @@ public:
     if (cfg_.cross_section_choice() == CrossSectionKind::rod) {
       typename NanbuCollider<Impulse, RodCrossSection>::Params cp;
       cp.threads = static_cast<int>(cfg_.threads);
+      cp.W = cfg_.parcel_weight; // the real number density W N/ΔV
       collider_.template emplace<0>(impulse_, RodCrossSection{}, cp);
     } else {
       typename NanbuCollider<Impulse, ElementPairCrossSection>::Params cp;
       cp.threads = static_cast<int>(cfg_.threads);
+      cp.W = cfg_.parcel_weight;
       collider_.template emplace<1>(impulse_, ElementPairCrossSection{n_elements}, cp);
     }
     {
@@ -293,17 +302,23 @@ public:
   const Vec3& gas_momentum_received() const noexcept { return gas_momentum_; }
   const Vec3& element_momentum_received() const noexcept { return element_momentum_; }
 
-  /// Solids hold-up: solid volume in the riser / riser volume.
-  double solids_holdup() const noexcept {
-    double V = 0;
-    for (std::size_t n = 0; n < P_.size(); ++n) V += 0.25 * pi * P_.d[n] * P_.d[n] * P_.L[n];
-    return V / (cfg_.riser[0] * cfg_.riser[1] * cfg_.riser[2]);
+  /// The real cylinders in the riser: W × the simulated ones.
+  double real_cylinders() const noexcept {
+    return cfg_.parcel_weight * static_cast<double>(P_.size());
   }
-  /// The height N V_p/(A φ_cp) of the inventory packed at close packing [m].
-  double packed_bed_height() const noexcept {
+  /// The real solid volume in the riser, W Σ V_p [m³].
+  double solid_volume() const noexcept {
     double V = 0;
     for (std::size_t n = 0; n < P_.size(); ++n) V += 0.25 * pi * P_.d[n] * P_.d[n] * P_.L[n];
-    return V / (cfg_.riser[0] * cfg_.riser[1] * cfg_.packing_limit_value());
+    return cfg_.parcel_weight * V;
+  }
+  /// Solids hold-up: real solid volume in the riser / riser volume.
+  double solids_holdup() const noexcept {
+    return solid_volume() / (cfg_.riser[0] * cfg_.riser[1] * cfg_.riser[2]);
+  }
+  /// The height W N V_p/(A φ_cp) of the inventory packed at close packing [m].
+  double packed_bed_height() const noexcept {
+    return solid_volume() / (cfg_.riser[0] * cfg_.riser[1] * cfg_.packing_limit_value());
   }
   /// The particle-scale solids field (fine deposition grid; empty when off).
   const SolidsField& solids() const noexcept { return solids_; }
@@ -397,7 +412,10 @@ private:
         coupled && matchstick::detail::max_threads() > 1,
         [&] { timed(PhaseTimes::collide, [&] { collide(); }); },
         [&] {
-          if (coupled) timed(PhaseTimes::deposit, [&] { deposit_elements(acc_, grid_, ex_, dt); });
+          // a parcel's record stands for W elements: W Δt (deposit_exchange)
+          if (coupled)
+            timed(PhaseTimes::deposit,
+                  [&] { deposit_elements(acc_, grid_, ex_, cfg_.parcel_weight * dt); });
         });
     if (gas_solver_) acc_.time += dt;
   }
@@ -408,9 +426,10 @@ private:
     solids_current_ = moments == SolidsMoments::full;
     if (!cfg_.solids_field_on()) return;
     if (cfg_.packing_on())
-      deposit_cylinders<n_elements>(solids_, P_, moments, stress_);
+      deposit_cylinders<n_elements>(solids_, P_, moments, stress_, cfg_.parcel_weight);
     else
-      deposit_cylinders<n_elements>(solids_, P_, SolidsMoments::volume, NoParticleStress{});
+      deposit_cylinders<n_elements>(solids_, P_, SolidsMoments::volume, NoParticleStress{},
+                                    cfg_.parcel_weight);
   }
 
   /// At the start of a step: the solids field at the step's positions x_n (one deposition per
@@ -467,7 +486,7 @@ private:
       solids_.restrict_volume(acc_.V_s);
     } else {
       acc_.clear_volume();
-      deposit_volume(acc_, grid_, P_, all_particles(P_));
+      deposit_volume(acc_, grid_, P_, all_particles(P_), cfg_.parcel_weight);
     }
     counters_.phi_g_clamped +=
         gas_sources(acc_, grid_, CellRange{0, grid_.cells()}, acc_.time, cfg_.density, Gas{},

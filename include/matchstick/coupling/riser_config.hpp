@@ -124,11 +124,16 @@ struct RiserConfig {
   // ---- case ----
   double end_time = 5.0;            ///< end-time [s]
   std::string output = "out/riser"; ///< output directory
-  long particles = 5000;            ///< inventory N
-  double slenderness = 8.0;         ///< RT = L/d
-  double diameter = 0.004;          ///< d [m]
-  double density = 600.0;           ///< ρs [kg/m³]
-  double inlet_velocity = 5.0;      ///< U [m/s]
+  long particles = 5000;            ///< inventory N (simulated cylinders: parcels when W > 1)
+  /// W, the real cylinders each simulated one stands for (an MP-PIC parcel, Andrews & O'Rourke
+  /// 1996): the real inventory is N W. W multiplies every deposit (volume, solids field,
+  /// momentum exchange) and the number density of the pairing (NanbuCollider::Params::W); the
+  /// motion of a parcel is that of one real cylinder.
+  double parcel_weight = 1.0;
+  double slenderness = 8.0;    ///< RT = L/d
+  double diameter = 0.004;     ///< d [m]
+  double density = 600.0;      ///< ρs [kg/m³]
+  double inlet_velocity = 5.0; ///< U [m/s]
   std::array<long, 3> grid{5, 5, 30};
   std::array<double, 3> riser{0.5, 0.5, 3.0}; ///< Lx, Ly, Lz [m]
   double dt = 1e-3;                           ///< particle step [s]
@@ -331,8 +336,8 @@ struct RiserConfig {
     // Collision validity P_i < 1 (Eq. 28), estimated.
     if (!no_particles) {
       const double V = riser[0] * riser[1] * riser[2];
-      const double n_el =
-          5.0 * static_cast<double>(particles) * static_cast<double>(elements_per_cylinder) / V;
+      const double n_el = 5.0 * static_cast<double>(particles) * parcel_weight *
+                          static_cast<double>(elements_per_cylinder) / V; // real elements
       const double D_i = std::cbrt(6.0 / pi * pi * diameter * diameter * L / 4.0 /
                                    static_cast<double>(elements_per_cylinder));
       const double G = 2.0 * inlet_velocity;

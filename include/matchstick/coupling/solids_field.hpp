@@ -138,7 +138,7 @@ struct PackingSample {
 /// What one element gives the solids field: its fine-grid weights, volume and velocity (64 B).
 struct SolidsRecord {
   CompactCellWeights cw; ///< CIC weights on the fine grid
-  double V = 0.0;        ///< element volume [m³]
+  double V = 0.0;        ///< element volume [m³] (times the parcel weight W)
   Vec3 v = Vec3::Zero(); ///< element velocity, Eq. (22) [m/s] (unused for volume only)
 };
 
@@ -664,10 +664,12 @@ private:
 };
 
 /// The elements of cylinders [0, P.size()) deposited on the field (records computed over the
-/// cylinders in parallel, then SolidsField::deposit_records). Returns the largest φs,c.
+/// cylinders in parallel, then SolidsField::deposit_records), each element's volume times
+/// `weight`, the real cylinders a simulated one stands for (a parcel's W; 1: bitwise the plain
+/// volumes). Returns the largest φs,c.
 template <int N, ParticleStressModel Stress>
 double deposit_cylinders(SolidsField& field, const CylinderParticles& P, SolidsMoments moments,
-                         const Stress& stress) {
+                         const Stress& stress, double weight = 1.0) {
   std::vector<SolidsRecord>& rec = field.records();
   const std::size_t count = P.size() * static_cast<std::size_t>(N);
   if (rec.size() < count) rec.resize(count); // grows with the population only
@@ -685,7 +687,7 @@ double deposit_cylinders(SolidsField& field, const CylinderParticles& P, SolidsM
       for (int i = 0; i < N; ++i) {
         SolidsRecord& r = rec[n * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
         r.cw = compact_cic_weights(g, P.x_w[n] + cyl->a(i) * p);
-        r.V = cyl->V(i);
+        r.V = weight * cyl->V(i);
         r.v = full ? cyl->element_velocity(i, P.u_w[n], omega_w, p) : Vec3::Zero(); // Eq. (22)
       }
     }

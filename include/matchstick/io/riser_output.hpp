@@ -4,7 +4,8 @@
 //   summary.json       model, choices, parameters (the case keys that case_keys.hpp lists there,
 //                      values in effect), times, restarted, interrupted (a run stopped by
 //                      SIGINT/SIGTERM, io/run.hpp), step counts, particles in the riser and
-//                      exited, collisions (particle, wall), statistics samples (and the
+//                      exited (simulated, and the real cylinders: × parcel-weight),
+//                      collisions (particle, wall), statistics samples (and the
 //                      instants of stats-at sampled), mean folded nutation angle [deg],
 //                      pressure drop [Pa], solids hold-up, state hash
 //   orientation.csv    group,theta_lo_deg,theta_hi_deg,fraction,samples (15° bins of the folded
@@ -86,9 +87,9 @@ struct CaseResult {
   double pressure_drop_Pa = 0.0;  ///< the gas pressure drop at the end
   double bed_weight_Pa = 0.0;     ///< the inventory's weight per cross-section area
   double bed_height_m = 0.0;      ///< 90th percentile of the centroid heights
-  double packed_height_m = 0.0;   ///< N V_p/(A φ_cp)
-  double solids_holdup = 0.0;     ///< solid volume / riser volume
-  double exits_per_s = 0.0;       ///< exits through the top per simulated second
+  double packed_height_m = 0.0;   ///< W N V_p/(A φ_cp)
+  double solids_holdup = 0.0;     ///< real solid volume / riser volume
+  double exits_per_s = 0.0;       ///< real cylinders out through the top per simulated second
   double mean_nutation_deg = 0.0; ///< mean folded θ over the statistics window
 };
 
@@ -99,11 +100,12 @@ template <class Model> CaseResult case_result(const coupling::Riser<Model>& r) {
   c.pressure_drop_Pa = r.gas_solver() ? r.gas_solver()->pressure_drop() : 0.0;
   double m = 0.0;
   for (const auto& mp : r.particles().mass) m += mp.m;
-  c.bed_weight_Pa = m * g_standard / (cfg.riser[0] * cfg.riser[1]);
+  c.bed_weight_Pa = cfg.parcel_weight * m * g_standard / (cfg.riser[0] * cfg.riser[1]);
   c.bed_height_m = coupling::bed_state(r.particles(), r.grid(), cfg.riser[2]).height_m;
   c.packed_height_m = r.packed_bed_height();
   c.solids_holdup = r.solids_holdup();
-  c.exits_per_s = r.time() > 0 ? static_cast<double>(r.counters().exited) / r.time() : 0.0;
+  c.exits_per_s =
+      r.time() > 0 ? cfg.parcel_weight * static_cast<double>(r.counters().exited) / r.time() : 0.0;
   c.mean_nutation_deg = r.orientation().mean_theta_deg();
   return c;
 }
@@ -256,6 +258,9 @@ std::string summary_json(const RiserT& r, double wall_time_s, bool restarted,
   j.value("particles_in_riser", static_cast<std::uint64_t>(r.particles().size()));
   j.value("particles_fed", n.fed);
   j.value("particles_exited", n.exited);
+  // the real cylinders they stand for (× parcel-weight W; the same numbers when W = 1)
+  j.value("real_cylinders_in_riser", r.real_cylinders());
+  j.value("real_cylinders_exited", c.parcel_weight * static_cast<double>(n.exited));
   j.begin_object("collisions");
   j.value("particle", n.particle_collisions);
   j.value("wall", n.wall_collisions);

@@ -1,0 +1,183 @@
+// Parcels (issue 16, part 1): RiserConfig::parcel_weight W, each simulated cylinder standing for
+// W real ones (the MP-PIC parcel of Andrews & O'Rourke 1996, Int. J. Multiphase Flow 22:379;
+// Snider 2001). W multiplies what the cylinders give the cells (the volume of Eq. 1, the solids
+// field of the particle-scale voidage and the particle stress, the momentum exchange of Eq. 2 and
+// the coefficients of Eqs. 17–18) and the number density of the pairing, n = W N/ΔV (Eq. 27,
+// NanbuCollider::Params::W); a parcel moves as one real cylinder.
+//
+// References, not the code's own output:
+// - exact: W = 2 over N cylinders deposits what W = 1 deposits over the same N cylinders taken
+//   twice (each cylinder and its copy), to round-off — the definition of a parcel;
+// - statistical, the issue's test: W = 2 with N/2 parcels gives the pressure drop of W = 1 with
+//   N cylinders (Ergun's fixed bed at 1 m/s, the bed's weight at 2 m/s), and the same collision
+//   rate per real cylinder, ν = n σ g (kinetic theory: a property of the real number density).
+// Release, the statistical case tagged [slow] (four riser runs of 1.2–2 s).
+#include <matchstick/coupling/riser.hpp>
+
+#include <catch2/catch.hpp>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+#include <algorithm>
+#include <cmath>
+
+using namespace matchstick;
+using namespace matchstick::coupling;
+
+namespace {
+
+RiserConfig bed_case(long N, double W, double U, double end_time) {
+  RiserConfig c;
+  c.particles = N;
+  c.parcel_weight = W;
+  c.inlet_velocity = U;
+  c.end_time = end_time;
+  c.write_every = 0;
+  c.quiet = true;
+#if defined(_OPENMP)
+  c.threads = std::max(1, omp_get_max_threads());
+#endif
+  return c;
+}
+
+/// Copies cylinder `from` of Q into slot `to` of P (state, size, mass, identity).
+void copy_cylinder(CylinderParticles& P, std::size_t to, const CylinderParticles& Q,
+                   std::size_t from) {
+  P.x_w[to] = Q.x_w[from];
+  P.u_w[to] = Q.u_w[from];
+  P.q_wb[to] = Q.q_wb[from];
+  P.omega_b[to] = Q.omega_b[from];
+  P.d[to] = Q.d[from];
+  P.L[to] = Q.L[from];
+  P.mass[to] = Q.mass[from];
+  P.id[to] = Q.id[from];
+}
+
+double max_abs(const Vec3& v) { return v.cwiseAbs().maxCoeff(); }
+
+struct BedRun {
+  double pressure_drop = 0.0;       ///< averaged over the window [Pa]
+  double collisions_per_real = 0.0; ///< pair collisions per simulated cylinder per second [1/s]
+  double holdup = 0.0;
+  double bed_height = 0.0; ///< 90th percentile of the centroid heights, averaged likewise [m]
+  double real_cylinders = 0.0;
+};
+
+BedRun run(const RiserConfig& c, double average_over) {
+  Riser<SoundModel> r(c);
+  r.initialise();
+  const auto steps = r.steps_for(c.end_time), avg_from = r.steps_for(c.end_time - average_over);
+  BedRun out;
+  int samples = 0;
+  std::uint64_t coll0 = 0;
+  for (std::int64_t s = 0; s < steps; ++s) {
+    if (s == avg_from) coll0 = r.counters().particle_collisions;
+    r.step();
+    if (s >= avg_from && s % 10 == 0) {
+      out.pressure_drop += r.gas_solver()->pressure_drop();
+      out.bed_height += bed_state(r.particles(), r.grid(), c.riser[2]).height_m;
+      ++samples;
+    }
+  }
+  out.pressure_drop /= samples;
+  out.bed_height /= samples;
+  // a collision changes two cylinders' velocities (the pair), each a parcel of W real ones: per
+  // real cylinder, W × 2 × (pair collisions)/(W N) = 2 × collisions / N per unit time
+  out.collisions_per_real = 2.0 * static_cast<double>(r.counters().particle_collisions - coll0) /
+                            (static_cast<double>(r.particles().size()) * average_over);
+  out.holdup = r.solids_holdup();
+  out.real_cylinders = r.real_cylinders();
+  return out;
+}
+
+} // namespace
+
+TEST_CASE("parcels: W = 2 deposits what each cylinder and a copy of it deposit at W = 1",
+          "[parcel]") {
+  constexpr long N = 400;
+  Riser<SoundModel> parcels(bed_case(N, 2.0, 2.0, 1.0));
+  Riser<SoundModel> twice(bed_case(2 * N, 1.0, 2.0, 1.0));
+  parcels.initialise();
+  twice.initialise();
+  {
+    CylinderParticles& P = twice.particles();
+    const CylinderParticles& Q = parcels.particles();
+    for (std::size_t n = 0; n < P.size(); ++n) copy_cylinder(P, n, Q, n / 2);
+  }
+  // the inventory: the same real cylinders, solid volume, hold-up and packed height
+  CHECK(parcels.real_cylinders() == 2.0 * N);
+  CHECK(parcels.solid_volume() == Approx(twice.solid_volume()).epsilon(1e-13));
+  CHECK(parcels.packed_bed_height() == Approx(twice.packed_bed_height()).epsilon(1e-13));
+
+  // one particle step: the solids field at its start and the step's exchange (records made
+  // before the collisions, so the pairing's different random draws do not enter)
+  parcels.step();
+  twice.step();
+  const SolidsField& fp = parcels.solids();
+  const SolidsField& ft = twice.solids();
+  REQUIRE(fp.grid().cells() == ft.grid().cells());
+  double V_max = 0.0, V_diff = 0.0;
+  for (std::size_t c = 0; c < fp.grid().cells(); ++c) {
+    V_max = std::max(V_max, ft.cell_volume_of_solid(c));
+    V_diff = std::max(V_diff, std::fabs(fp.cell_volume_of_solid(c) - ft.cell_volume_of_solid(c)));
+  }
+  INFO("largest fine-cell solid volume " << V_max << " m³, largest difference " << V_diff);
+  CHECK(V_max > 0.0);
+  CHECK(V_diff <= 1e-12 * V_max);
+  CHECK(fp.max_phi_s() == Approx(ft.max_phi_s()).epsilon(1e-12));
+
+  const CouplingAccumulator& ap = parcels.accumulator();
+  const CouplingAccumulator& at = twice.accumulator();
+  double I_max = 0.0, I_diff = 0.0, K_max = 0.0, K_diff = 0.0;
+  for (std::size_t c = 0; c < ap.impulse_w.size(); ++c) {
+    I_max = std::max(I_max, max_abs(at.impulse_w[c]));
+    I_diff = std::max(I_diff, max_abs(ap.impulse_w[c] - at.impulse_w[c]));
+    K_max = std::max(K_max, at.K_dt[c]);
+    K_diff = std::max(K_diff, std::fabs(ap.K_dt[c] - at.K_dt[c]));
+  }
+  INFO("impulse: largest " << I_max << " N s, difference " << I_diff << "; K Δt: largest " << K_max
+                           << " kg, difference " << K_diff);
+  CHECK(I_max > 0.0);
+  CHECK(I_diff <= 1e-12 * I_max);
+  CHECK(K_max > 0.0);
+  CHECK(K_diff <= 1e-12 * K_max);
+  CHECK(ap.time == at.time);
+  // (the pairing draws differently at W = 2; it is compared statistically below)
+}
+
+TEST_CASE("parcels: N/2 parcels of W = 2 give the pressure drop of N cylinders, fixed and "
+          "fluidized, and the collision rate per real cylinder of the fluidized bed",
+          "[parcel][slow]") {
+  constexpr long N = 5000;
+  // fixed bed (1 m/s, below U_mf ≈ 1.3–1.6 m/s: Ergun's pressure drop through the bed the
+  // cylinders form) and fluidized (2 and 3 m/s: the bed's weight per area, 47.2 Pa, carried by
+  // the gas; the collisions those of a granular gas, ν = n σ g). The fixed bed's collision rate
+  // is not compared: in a packed bed the pairing's "collisions" are the residual agitation of
+  // cylinders at rest (σ(v_z) of a few mm/s), which real beds carry as enduring contacts, and
+  // that agitation depends on the noise of the solids field, larger with half the deposits
+  // (measured: 3.8 per real cylinder per second at W = 1, 11 at W = 2; README "Parcels").
+  struct Case {
+    double U, end, window;
+    bool fluidized;
+  };
+  for (const Case& k :
+       {Case{1.0, 1.2, 0.3, false}, Case{2.0, 2.0, 0.8, true}, Case{3.0, 2.0, 0.8, true}}) {
+    const BedRun one = run(bed_case(N, 1.0, k.U, k.end), k.window);
+    const BedRun two = run(bed_case(N / 2, 2.0, k.U, k.end), k.window);
+    INFO("U = " << k.U << " m/s: Δp " << one.pressure_drop << " (W = 1) against "
+                << two.pressure_drop << " Pa (W = 2); collisions per real cylinder "
+                << one.collisions_per_real << " against " << two.collisions_per_real
+                << " /s; hold-up " << one.holdup << " / " << two.holdup << "; bed height "
+                << one.bed_height << " / " << two.bed_height << " m");
+    CHECK(two.real_cylinders == one.real_cylinders);
+    CHECK(two.holdup == Approx(one.holdup).epsilon(1e-12)); // circulating: the inventory kept
+    CHECK(two.pressure_drop == Approx(one.pressure_drop).epsilon(k.fluidized ? 0.05 : 0.1));
+    if (k.fluidized) {
+      CHECK(one.collisions_per_real > 1.0);
+      CHECK(two.collisions_per_real == Approx(one.collisions_per_real).epsilon(0.15));
+      CHECK(two.bed_height == Approx(one.bed_height).epsilon(0.1));
+    }
+  }
+}
