@@ -924,16 +924,18 @@ def report(out, path, B, quick):
             continue
         r = runs[name]
         t = num(r.s("simulated_time_s"))
-        ex = num(r.s("particles_exited"))
+        # real cylinders (x parcel-weight; summaries before parcels have only the simulated)
+        real = "real_cylinders_exited" in r.summary
+        ex = num(r.s("real_cylinders_exited" if real else "particles_exited"))
         rows.append([f"`{name}`", fmt_u(u), PHYS_LABEL[phys], rt,
-                     f"{num(r.s('particles_in_riser')):.0f}",
+                     f"{num(r.s('real_cylinders_in_riser' if real else 'particles_in_riser')):.0f}",
                      f"{ex / t:.1f}" if t > 0 else "n/a",
                      f"{num(r.s('bed', 'height_m')):.3f}", r.instants(),
                      f"{num(r.s('wall_time_s')):.0f}"])
     w(md_table(["run", "U [m/s]", "physics", "RT", "cylinders in riser", "exits per s",
                 "bed height [m]", "statistics instants", "wall time [s]"], rows))
     w("")
-    w("Exits per second = `particles_exited` / `simulated_time_s` of `summary.json`: the count "
+    w("Exits per second = `real_cylinders_exited` / `simulated_time_s` of `summary.json`: the count "
       "is cumulative from t = 0 (start-up included), as the sweep's regime map counts it. Bed "
       "height = `bed.height_m` (90th percentile of the centroid heights, at the end).")
     w("")

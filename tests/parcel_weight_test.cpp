@@ -59,7 +59,7 @@ double max_abs(const Vec3& v) { return v.cwiseAbs().maxCoeff(); }
 
 struct BedRun {
   double pressure_drop = 0.0;       ///< averaged over the window [Pa]
-  double collisions_per_real = 0.0; ///< pair collisions per simulated cylinder per second [1/s]
+  double collisions_per_real = 0.0; ///< collisions per real cylinder per second [1/s]
   double holdup = 0.0;
   double bed_height = 0.0; ///< 90th percentile of the centroid heights, averaged likewise [m]
   double real_cylinders = 0.0;
@@ -97,8 +97,11 @@ BedRun run(const RiserConfig& c, double average_over) {
 TEST_CASE("parcels: W = 2 deposits what each cylinder and a copy of it deposit at W = 1",
           "[parcel]") {
   constexpr long N = 400;
-  Riser<SoundModel> parcels(bed_case(N, 2.0, 2.0, 1.0));
-  Riser<SoundModel> twice(bed_case(2 * N, 1.0, 2.0, 1.0));
+  const RiserConfig pc = bed_case(N, 2.0, 2.0, 1.0);
+  RiserConfig tc = bed_case(2 * N, 1.0, 2.0, 1.0);
+  tc.solids_kernel = pc.deposit_kernel(); // the parcel's kernel, W^⅓ wider than one cylinder's
+  Riser<SoundModel> parcels(pc);
+  Riser<SoundModel> twice(tc);
   parcels.initialise();
   twice.initialise();
   {
@@ -130,13 +133,17 @@ TEST_CASE("parcels: W = 2 deposits what each cylinder and a copy of it deposit a
 
   const CouplingAccumulator& ap = parcels.accumulator();
   const CouplingAccumulator& at = twice.accumulator();
-  double I_max = 0.0, I_diff = 0.0, K_max = 0.0, K_diff = 0.0;
+  double I_max = 0.0, I_diff = 0.0, K_max = 0.0, K_diff = 0.0, Kv_max = 0.0, Kv_diff = 0.0;
   for (std::size_t c = 0; c < ap.impulse_w.size(); ++c) {
     I_max = std::max(I_max, max_abs(at.impulse_w[c]));
     I_diff = std::max(I_diff, max_abs(ap.impulse_w[c] - at.impulse_w[c]));
     K_max = std::max(K_max, at.K_dt[c]);
     K_diff = std::max(K_diff, std::fabs(ap.K_dt[c] - at.K_dt[c]));
+    Kv_max = std::max(Kv_max, max_abs(at.Kv_dt[c]));
+    Kv_diff = std::max(Kv_diff, max_abs(ap.Kv_dt[c] - at.Kv_dt[c]));
   }
+  CHECK(Kv_max > 0.0);
+  CHECK(Kv_diff <= 1e-12 * Kv_max);
   INFO("impulse: largest " << I_max << " N s, difference " << I_diff << "; K Δt: largest " << K_max
                            << " kg, difference " << K_diff);
   CHECK(I_max > 0.0);
@@ -145,6 +152,123 @@ TEST_CASE("parcels: W = 2 deposits what each cylinder and a copy of it deposit a
   CHECK(K_diff <= 1e-12 * K_max);
   CHECK(ap.time == at.time);
   // (the pairing draws differently at W = 2; it is compared statistically below)
+}
+
+TEST_CASE("parcels: the gas-grid volume (Eq. 1, the paper's path) and the packing correction of "
+          "a parcel are those of its W cylinders",
+          "[parcel]") {
+  // a packed layer: 400 cylinders in 0.1 × 0.1 × 0.04 m (φs ≈ 0.4, above the stress's cut-off)
+  const StructuredGrid gas(1, 1, 6, 0.1, 0.1, 0.6);
+  FeedParams f;
+  f.Lx = f.Ly = 0.1;
+  f.h_feed = 0.04;
+  CylinderParticles Q, P; // Q: 200 parcels of W = 2; P: each of them twice at W = 1
+  for (std::uint32_t n = 0; n < 200; ++n) feed_new(Q, f, 7, n, n);
+  for (std::size_t n = 0; n < 400; ++n) {
+    P.add(Vec3::Zero(), Vec3::Zero(), Quat::Identity(), Vec3::Zero(), f.d, f.L, f.rho_s, 0);
+    copy_cylinder(P, n, Q, n / 2);
+  }
+  for (std::size_t n = 0; n < Q.size(); ++n) { // moving, so the correction has work to do
+    Q.u_w[n] = Vec3(0.1 * std::sin(0.7 * static_cast<double>(n)), 0.0, -0.3);
+    P.u_w[2 * n] = P.u_w[2 * n + 1] = Q.u_w[n];
+  }
+
+  // Eq. (1) on the gas grid (the paper's model: no solids field)
+  CouplingAccumulator aq, ap;
+  aq.resize(gas.cells());
+  ap.resize(gas.cells());
+  deposit_volume(aq, gas, Q, all_particles(Q), 2.0);
+  deposit_volume(ap, gas, P, all_particles(P));
+  double V = 0.0;
+  for (std::size_t c = 0; c < gas.cells(); ++c) {
+    CHECK(aq.V_s[c] == Approx(ap.V_s[c]).epsilon(1e-13).margin(1e-18));
+    V += aq.V_s[c];
+  }
+  CHECK(V == Approx(400.0 * 0.25 * pi * f.d * f.d * f.L).epsilon(1e-12)); // the real volume
+
+  // the fine field and the particle stress: the parcel's velocity change is each copy's
+  HarrisCrightonStress stress;
+  stress.params.phi_cut = 0.4 * stress.params.phi_cp;
+  RiserConfig cfg;
+  cfg.parcel_weight = 2.0;
+  SolidsField fq(gas, {4, 4, 25}), fp(gas, {4, 4, 25});
+  fq.set_kernel(cfg.deposit_kernel());
+  fp.set_kernel(cfg.deposit_kernel());
+  deposit_cylinders<n_elements>(fq, Q, SolidsMoments::full, stress, 2.0);
+  deposit_cylinders<n_elements>(fp, P, SolidsMoments::full, stress);
+  CHECK(fq.max_phi_s() > stress.params.phi_cut); // the stress acts
+  CHECK(fq.max_phi_s() == Approx(fp.max_phi_s()).epsilon(1e-12));
+  const CylinderParticles Q0 = Q;
+  const PackingStats sq =
+      apply_packing_correction<n_elements>(Q, 0, Q.size(), fq, stress, 1e-3, 0.5);
+  const PackingStats sp =
+      apply_packing_correction<n_elements>(P, 0, P.size(), fp, stress, 1e-3, 0.5);
+  CHECK(sq.corrected > 20); // a tenth of the parcels or more
+  CHECK(sp.corrected == 2 * sq.corrected);
+  double du_max = 0.0, diff = 0.0;
+  for (std::size_t n = 0; n < Q.size(); ++n) {
+    du_max = std::max(du_max, max_abs(Q.u_w[n] - Q0.u_w[n]));
+    for (std::size_t k : {2 * n, 2 * n + 1}) {
+      diff = std::max(diff, max_abs(P.u_w[k] - Q.u_w[n]));
+      diff = std::max(diff, max_abs(P.omega_b[k] - Q.omega_b[n]));
+    }
+  }
+  INFO("largest velocity change " << du_max << " m/s, largest parcel-copy difference " << diff);
+  CHECK(du_max > 1e-3);
+  CHECK(diff <= 1e-12 * du_max);
+}
+
+TEST_CASE("parcels: a lone parcel's own solid fraction, with the kernel widened W^1/3, is that of "
+          "a Gaussian estimate, not W times a cylinder's",
+          "[parcel]") {
+  // What the drag's voidage and the stress read back at a lone cylinder's elements is its own
+  // deposit: the deposit kernel D (variance σ_D² per axis: the CIC's h²/6, widened by diffusion),
+  // read through the adjoint CIC R (h²/6), between elements whose offsets along the axis p have
+  // the variance s² = Σ V_i a_i²/V, so pair differences 2 s² p_a². As Gaussians, the mean read
+  // back is W V_p / Π_a √(2π (σ_D,a² + σ_R,a² + 2 s² p_a²)): a parcel of W with the kernel widened
+  // W^⅓ (σ_D² × W^⅔ from the same h²/6) reads, relative to one cylinder,
+  //   ratio = W Π_a √((σ_D1,a² + σ_R,a² + 2 s² p_a²)/(W^⅔ σ_D1,a² + σ_R,a² + 2 s² p_a²)),
+  // between 1 (a point parcel on a fine grid) and W (no widening). The hats are not Gaussians,
+  // so within 20 %.
+  const StructuredGrid gas(5, 5, 30, 0.5, 0.5, 3.0);
+  FeedParams f;
+  const Quat q(Eigen::AngleAxisd(0.9, Vec3(1, 1, 0).normalized()));
+  const Vec3 p = q * Vec3::UnitZ();
+  CylinderParticles one;
+  one.add(Vec3(0.2513, 0.2377, 1.5021), Vec3::Zero(), q, Vec3::Zero(), f.d, f.L, f.rho_s, 0);
+  const auto read_back = [&](double W, bool widen) {
+    RiserConfig cfg;
+    cfg.parcel_weight = W;
+    SolidsField field(gas, {4, 4, 25});
+    field.set_kernel(widen ? cfg.deposit_kernel() : cfg.solids_kernel);
+    deposit_cylinders<n_elements>(field, one, SolidsMoments::volume, NoParticleStress{}, W);
+    double phi = 0.0;
+    for (int i = 0; i < n_elements; ++i)
+      phi += field.phi_s(field.records()[static_cast<std::size_t>(i)].cw) / n_elements;
+    return phi;
+  };
+  constexpr double W = 8.0;
+  const double real = read_back(1.0, false);
+  const Cylinder cyl(f.d, f.L);
+  double s2 = 0.0, V = 0.0;
+  for (int i = 0; i < n_elements; ++i) {
+    s2 += cyl.V(i) * cyl.a(i) * cyl.a(i);
+    V += cyl.V(i);
+  }
+  s2 /= V;
+  double estimate = W;
+  for (int a = 0; a < 3; ++a) {
+    const double h = gas.spacing()[a] / (a == 2 ? 25.0 : 4.0);
+    const double hat = h * h / 6.0, line = 2.0 * s2 * p[a] * p[a];
+    estimate *= std::sqrt((2.0 * hat + line) / (std::cbrt(W * W) * hat + hat + line));
+  }
+  INFO("a real cylinder reads φs " << real << "; a parcel of W = 8: " << read_back(W, true)
+                                   << " with the widened kernel (ratio "
+                                   << read_back(W, true) / real << ", Gaussian estimate "
+                                   << estimate << "), " << read_back(W, false) << " without");
+  CHECK(real > 0.0);
+  CHECK(read_back(W, false) == Approx(W * real).epsilon(1e-12));
+  CHECK(read_back(W, true) / real == Approx(estimate).epsilon(0.2));
 }
 
 TEST_CASE("parcels: N/2 parcels of W = 2 give the pressure drop of N cylinders, fixed and "
@@ -157,7 +281,7 @@ TEST_CASE("parcels: N/2 parcels of W = 2 give the pressure drop of N cylinders, 
   // is not compared: in a packed bed the pairing's "collisions" are the residual agitation of
   // cylinders at rest (σ(v_z) of a few mm/s), which real beds carry as enduring contacts, and
   // that agitation depends on the noise of the solids field, larger with half the deposits
-  // (measured: 3.8 per real cylinder per second at W = 1, 11 at W = 2; README "Parcels").
+  // (measured: 3.8 per real cylinder per second at W = 1, 7.7 at W = 2; README "Parcels").
   struct Case {
     double U, end, window;
     bool fluidized;
@@ -173,10 +297,10 @@ TEST_CASE("parcels: N/2 parcels of W = 2 give the pressure drop of N cylinders, 
                 << one.bed_height << " / " << two.bed_height << " m");
     CHECK(two.real_cylinders == one.real_cylinders);
     CHECK(two.holdup == Approx(one.holdup).epsilon(1e-12)); // circulating: the inventory kept
-    CHECK(two.pressure_drop == Approx(one.pressure_drop).epsilon(k.fluidized ? 0.05 : 0.1));
+    CHECK(two.pressure_drop == Approx(one.pressure_drop).epsilon(0.05));
     if (k.fluidized) {
       CHECK(one.collisions_per_real > 1.0);
-      CHECK(two.collisions_per_real == Approx(one.collisions_per_real).epsilon(0.15));
+      CHECK(two.collisions_per_real == Approx(one.collisions_per_real).epsilon(0.1));
       CHECK(two.bed_height == Approx(one.bed_height).epsilon(0.1));
     }
   }

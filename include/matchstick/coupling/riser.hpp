@@ -151,7 +151,7 @@ public:
                                     static_cast<int>(cfg_.deposition_refinement[2])});
       static_assert(SolidsField::max_kernel_cells == max_solids_kernel_cells,
                     "the config's kernel limit is the field's");
-      solids_.set_kernel(cfg_.solids_kernel);
+      solids_.set_kernel(cfg_.deposit_kernel()); // a parcel's widened W^⅓ (riser_config.hpp)
     }
     seen_cells_.assign(grid_.cells(), SeenTurbulence{});
     impulse_ = make_impulse();
@@ -298,7 +298,8 @@ public:
   const std::vector<ElementExchange>& exchange() const noexcept { return ex_; }
   const std::vector<double>& phi_g_cells() const noexcept { return phi_g_cells_; }
   const std::vector<Vec3>& u_g_cells() const noexcept { return u_g_cells_; }
-  /// Gas momentum received from the particles over the run [N s] (= −Σ element drag impulse).
+  /// Gas momentum received from the particles over the run [N s] (= −Σ element drag impulse, of
+  /// the real cylinders: × W with parcels).
   const Vec3& gas_momentum_received() const noexcept { return gas_momentum_; }
   const Vec3& element_momentum_received() const noexcept { return element_momentum_; }
 

@@ -304,6 +304,15 @@ struct RiserConfig {
   double packing_limit_value() const noexcept {
     return packing_limit.value_or(random_close_packing_rods(slenderness));
   }
+  /// The kernel the solids field deposits a simulated cylinder with: solids_kernel (one real
+  /// cylinder's) widened W^⅓ per axis for a parcel of W, so that the parcel's W V_p spreads over
+  /// W times the kernel's volume and its own solid fraction, which its drag's voidage and its
+  /// stress read back, stays that of one real cylinder (the parcel as a coarse-grained particle
+  /// of W V_p; Sakai & Koshizuka 2009, Chem. Eng. Sci. 64:533). W = 1: solids_kernel exactly.
+  std::array<double, 3> deposit_kernel() const noexcept {
+    const double s = std::cbrt(parcel_weight);
+    return {s * solids_kernel[0], s * solids_kernel[1], s * solids_kernel[2]};
+  }
   /// The 1/φs factor of the element force (MODEL.md §2): off in the paper's printed form.
   bool solid_fraction_factor() const noexcept { return !paper_model(); }
 
@@ -360,15 +369,21 @@ struct RiserConfig {
       fine *= static_cast<double>(deposition_refinement[a]) * static_cast<double>(grid[a]);
     if (solids_field_on())
       require_range("deposition-refinement (fine cells in all, rx ny ry ny rz nz)", fine, 1.0, 5e7);
-    // The solids field's kernel: at most max_solids_kernel_cells fine cells per axis.
+    // The solids field's kernel: at most max_solids_kernel_cells fine cells per axis, also
+    // when widened for parcels (deposit_kernel)
     if (solids_field_on())
       for (std::size_t a = 0; a < 3; ++a) {
         const char* sk[3] = {"solids-kernel.sx (at most 8 fine cells)",
                              "solids-kernel.sy (at most 8 fine cells)",
                              "solids-kernel.sz (at most 8 fine cells)"};
+        const char* skw[3] = {"solids-kernel.sx * parcel-weight^(1/3) (at most 8 fine cells)",
+                              "solids-kernel.sy * parcel-weight^(1/3) (at most 8 fine cells)",
+                              "solids-kernel.sz * parcel-weight^(1/3) (at most 8 fine cells)"};
         const double h = riser[a] / (static_cast<double>(grid[a]) *
                                      static_cast<double>(deposition_refinement[a]));
         require_range(sk[a], solids_kernel[a], 0.0, max_solids_kernel_cells * h, "m");
+        if (parcel_weight > 1.0)
+          require_range(skw[a], deposit_kernel()[a], 0.0, max_solids_kernel_cells * h, "m");
       }
     // a distributor shares the flow by pressure; a jet prescribes it
     if (distributor_loss_value() > 0.0 && inlet_jet_excess > 0.0)
