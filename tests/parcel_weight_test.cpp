@@ -154,6 +154,26 @@ TEST_CASE("parcels: W = 2 deposits what each cylinder and a copy of it deposit a
   // (the pairing draws differently at W = 2; it is compared statistically below)
 }
 
+TEST_CASE("parcels: a riser of W = 2 restored from its checkpoint mid gas step continues bit for "
+          "bit, and refuses a checkpoint of another W",
+          "[parcel]") {
+  RiserConfig c = bed_case(300, 2.0, 5.0, 1.0);
+  Riser<SoundModel> a(c);
+  a.initialise();
+  for (int s = 0; s < 17; ++s) a.step(); // mid gas step: the exchange accumulated holds W
+  const std::string bytes = a.checkpoint_bytes();
+  Riser<SoundModel> b(c);
+  b.restore(bytes);
+  for (int s = 0; s < 23; ++s) {
+    a.step();
+    b.step();
+  }
+  CHECK(b.state_hash() == a.state_hash());
+  c.parcel_weight = 3.0;
+  Riser<SoundModel> other(c);
+  CHECK_THROWS_WITH(other.restore(bytes), Catch::Contains("parcel-weight=2"));
+}
+
 TEST_CASE("parcels: the gas-grid volume (Eq. 1, the paper's path) and the packing correction of "
           "a parcel are those of its W cylinders",
           "[parcel]") {
