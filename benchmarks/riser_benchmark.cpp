@@ -27,6 +27,8 @@
 //              particle-voidage, pressure-force): the dilute model the dense phase is weighed
 //              against (issue 12's budget: paper within 1.3× of it). Run side by side with
 //              paper (--cases paper,dilute), the table ends with their ratio.
+//   parcel2    the paper's case as 2500 parcels of W = 2 (--parcel-weight; README "Parcels"):
+//              the same real inventory at half the simulated cylinders; measured like paper.
 //   n1000, n5000, n20000, n100000
 //              the cost-versus-N series at the paper's loading: the riser's cross-section grows
 //              with N (Lx = Ly = 0.5 √(N/5000) m, cells of ≈ 100 mm, height 3 m), so particles
@@ -114,6 +116,10 @@ std::vector<Case> all_cases(const Options& o) {
   RiserConfig d = paper_case();
   d.packing = d.dispersion = d.particle_voidage = d.pressure_force = false;
   v.push_back({"dilute", d, w, t});
+  RiserConfig pw = paper_case(); // the same 5000 real cylinders as 2500 parcels of W = 2
+  pw.particles = 2500;
+  pw.parcel_weight = 2.0;
+  v.push_back({"parcel2", pw, w, t});
   for (long N : {1000L, 5000L, 20000L, 100000L}) {
     if (o.quick && N > 20000) continue;
     v.push_back({"n" + std::to_string(N), series_case(N), sw, st});
@@ -347,11 +353,12 @@ double phase_share(const std::string& j, const std::string& phase) {
 }
 
 [[noreturn]] void usage(const std::string& msg) {
-  std::fprintf(stderr,
-               "riser_benchmark: %s\nusage: riser_benchmark [--quick] [--threads N] "
-               "[--cases paper,dilute,n1000,n5000,n20000,n100000,grid10] [--time T] [--warmup W] "
-               "[--series-time T] [--json FILE] [--no-fork]\n",
-               msg.c_str());
+  std::fprintf(
+      stderr,
+      "riser_benchmark: %s\nusage: riser_benchmark [--quick] [--threads N] "
+      "[--cases paper,dilute,parcel2,n1000,n5000,n20000,n100000,grid10] [--time T] [--warmup W] "
+      "[--series-time T] [--json FILE] [--no-fork]\n",
+      msg.c_str());
   std::exit(2);
 }
 
