@@ -18,7 +18,11 @@ foreach(src IN LISTS MATCHSTICK_TEST_SOURCES)
     MATCHSTICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MATCHSTICK_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name} ${MATCHSTICK_CATCH_ARGS})
-  set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 900)
+  # Idle OpenMP threads sleep instead of spinning (as scripts/riser runs): ctest -j2 runs two
+  # multi-threaded tests on two cores, and spinning threads took 270 s for two parcel_weight_test
+  # runs side by side against 76 s passive (48 s alone). The results do not depend on it.
+  set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 900
+                       ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endforeach()
 
 # Tests that run the example programs (tests/*_e2e_test.cpp, the settling test) find them through
