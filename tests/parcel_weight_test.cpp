@@ -289,6 +289,18 @@ TEST_CASE("parcels: a lone parcel's own solid fraction, with the kernel widened 
   CHECK(real > 0.0);
   CHECK(read_back(W, false) == Approx(W * real).epsilon(1e-12));
   CHECK(read_back(W, true) / real == Approx(estimate).epsilon(0.2));
+
+  // the kernel widened is the one in effect: a σ of 0 (the bare CIC, h/√6) widens as the
+  // default does (σ = h/√6 of the paper's fine cells); at W = 1 it stays 0
+  RiserConfig bare, dflt;
+  bare.solids_kernel = {0.0, 0.0, 0.0};
+  bare.parcel_weight = dflt.parcel_weight = W;
+  for (std::size_t a = 0; a < 3; ++a) {
+    CHECK(bare.deposit_kernel()[a] == Approx(dflt.deposit_kernel()[a]).epsilon(1e-12));
+    CHECK(bare.deposit_kernel()[a] == Approx(2.0 * bare.fine_spacing(a) / std::sqrt(6.0)));
+  }
+  bare.parcel_weight = 1.0;
+  CHECK(bare.deposit_kernel() == bare.solids_kernel);
 }
 
 TEST_CASE("parcels: N/2 parcels of W = 2 give the pressure drop of N cylinders, fixed and "

@@ -304,14 +304,25 @@ struct RiserConfig {
   double packing_limit_value() const noexcept {
     return packing_limit.value_or(random_close_packing_rods(slenderness));
   }
+  /// The fine deposition grid's cell size along axis a [m].
+  double fine_spacing(std::size_t a) const noexcept {
+    return riser[a] /
+           (static_cast<double>(grid[a]) * static_cast<double>(deposition_refinement[a]));
+  }
   /// The kernel the solids field deposits a simulated cylinder with: solids_kernel (one real
   /// cylinder's) widened W^⅓ per axis for a parcel of W, so that the parcel's W V_p spreads over
   /// W times the kernel's volume and its own solid fraction, which its drag's voidage and its
   /// stress read back, stays that of one real cylinder (the parcel as a coarse-grained particle
-  /// of W V_p; Sakai & Koshizuka 2009, Chem. Eng. Sci. 64:533). W = 1: solids_kernel exactly.
+  /// of W V_p; Sakai & Koshizuka 2009, Chem. Eng. Sci. 64:533). What is widened is the kernel in
+  /// effect, at least the fine cells' own CIC hat h/√6 (a σ below it, 0 included, deposits with
+  /// the bare CIC). W = 1: solids_kernel exactly.
   std::array<double, 3> deposit_kernel() const noexcept {
+    if (parcel_weight == 1.0) return solids_kernel;
     const double s = std::cbrt(parcel_weight);
-    return {s * solids_kernel[0], s * solids_kernel[1], s * solids_kernel[2]};
+    std::array<double, 3> k{};
+    for (std::size_t a = 0; a < 3; ++a)
+      k[a] = s * std::max(solids_kernel[a], fine_spacing(a) / std::sqrt(6.0));
+    return k;
   }
   /// The 1/φs factor of the element force (MODEL.md §2): off in the paper's printed form.
   bool solid_fraction_factor() const noexcept { return !paper_model(); }
@@ -379,10 +390,9 @@ struct RiserConfig {
         const char* skw[3] = {"solids-kernel.sx * parcel-weight^(1/3) (at most 8 fine cells)",
                               "solids-kernel.sy * parcel-weight^(1/3) (at most 8 fine cells)",
                               "solids-kernel.sz * parcel-weight^(1/3) (at most 8 fine cells)"};
-        const double h = riser[a] / (static_cast<double>(grid[a]) *
-                                     static_cast<double>(deposition_refinement[a]));
+        const double h = fine_spacing(a);
         require_range(sk[a], solids_kernel[a], 0.0, max_solids_kernel_cells * h, "m");
-        if (parcel_weight > 1.0)
+        if (parcel_weight > 1.0) // the widened kernel (≥ solids_kernel) too
           require_range(skw[a], deposit_kernel()[a], 0.0, max_solids_kernel_cells * h, "m");
       }
     // a distributor shares the flow by pressure; a jet prescribes it
