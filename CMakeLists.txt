@@ -44,12 +44,32 @@ if(MATCHSTICK_HAS_IO)
   target_link_libraries(matchstick_io INTERFACE matchstick fmt::fmt ZLIB::ZLIB)
 endif()
 
+# matchstick::mpi: the processes' decomposition over MPI (include/matchstick/parallel/; issue 16).
+# Optional and auto-detected: ON when CMake finds an MPI C++ compiler wrapper and library (Debian:
+# libopenmpi-dev), and then the riser driver runs under mpirun and the MPI tests are registered.
+# The core headers, coupling/slab_decomposition.hpp included, do not include <mpi.h>.
+find_package(MPI QUIET COMPONENTS CXX)
+option(MATCHSTICK_WITH_MPI "Build the MPI decomposition (matchstick::mpi), its tests and an MPI riser" ${MPI_CXX_FOUND})
+if(MATCHSTICK_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_library(matchstick_mpi INTERFACE)
+  add_library(matchstick::mpi ALIAS matchstick_mpi)
+  set_target_properties(matchstick_mpi PROPERTIES EXPORT_NAME mpi)
+  target_link_libraries(matchstick_mpi INTERFACE matchstick MPI::MPI_CXX)
+  target_compile_definitions(matchstick_mpi INTERFACE MATCHSTICK_WITH_MPI=1)
+elseif(PROJECT_IS_TOP_LEVEL)
+  message(STATUS "matchstick::mpi not built: no MPI found (Debian: libopenmpi-dev openmpi-bin)")
+endif()
+
 # ---- install + exported package ----
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/matchstick DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS matchstick EXPORT matchstickTargets)
 if(MATCHSTICK_HAS_IO)
   install(TARGETS matchstick_io EXPORT matchstickTargets)
+endif()
+if(MATCHSTICK_WITH_MPI)
+  install(TARGETS matchstick_mpi EXPORT matchstickTargets)
 endif()
 set(MATCHSTICK_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/matchstick)
 install(EXPORT matchstickTargets NAMESPACE matchstick:: DESTINATION ${MATCHSTICK_CMAKE_DIR})

@@ -9,3 +9,7 @@ foreach(src IN LISTS MATCHSTICK_EXAMPLE_SOURCES)
   target_link_libraries(${name} PRIVATE matchstick_dev CLI11::CLI11 fmt::fmt tomlplusplus::tomlplusplus)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
+# the riser under mpirun (README "Parallel runs"): one binary, serial when run alone
+if(MATCHSTICK_WITH_MPI)
+  target_link_libraries(riser PRIVATE matchstick::mpi)
+endif()

@@ -15,9 +15,15 @@
 // SIGTERM stops the run at the next step boundary with a final checkpoint, summary.json
 // ("interrupted": true) and DIR.partial/INTERRUPTED.txt, the line (also printed) with the command
 // that continues it; exit status 128 + the signal's number (130 SIGINT, 143 SIGTERM).
+// Built with MPI (MATCHSTICK_WITH_MPI), `mpirun -np N riser …` divides the run among N ranks by
+// z-slabs (coupling/slab_decomposition.hpp) with the same results as one process; rank 0 writes
+// every file and prints; a failure after the start on one rank aborts them all (MPI_Abort).
 #include <matchstick/coupling/case_keys.hpp>
 #include <matchstick/coupling/models.hpp>
 #include <matchstick/io/run.hpp>
+#if defined(MATCHSTICK_WITH_MPI)
+#include <matchstick/parallel/mpi_communicator.hpp>
+#endif
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -27,6 +33,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <variant>
@@ -145,14 +152,26 @@ void apply_toml(RiserConfig& c, const std::string& path) {
   }
 }
 
+bool is_root = true; ///< this process prints the errors (rank 0 of an MPI run)
+
 int fail(const char* what, const std::exception& e, int status) {
-  std::fprintf(stderr, "riser: %s: %s\n", what, e.what());
+  if (is_root) std::fprintf(stderr, "riser: %s: %s\n", what, e.what());
   return status;
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
+#if defined(MATCHSTICK_WITH_MPI)
+  parallel::MpiSession mpi(argc, argv);
+  parallel::MpiCommunicator comm;
+  is_root = comm.rank() == 0;
+  std::optional<SlabDecomposition> slabs;
+  if (comm.size() > 1) slabs.emplace(comm);
+  SlabDecomposition* dec = slabs ? &*slabs : nullptr;
+#else
+  SlabDecomposition* dec = nullptr;
+#endif
   CLI::App app{"riser: CFD-DEM of rigid cylinders in the paper's CFB riser (Cai et al. 2016)"};
   std::string case_file;
   app.add_option("case", case_file, "TOML case file (keys = the long option names)");
@@ -192,14 +211,21 @@ int main(int argc, char** argv) {
     }
     if (!case_file.empty()) apply_toml(cfg, case_file);
     for (const auto& [k, v] : given) k->set(*k, cfg, v);
-    io::run_riser(cfg, choose_model);
-  } catch (const InputError& e) {
+    io::run_riser(cfg, choose_model, dec);
+  } catch (const InputError& e) { // every rank refuses the same input, before any work
     return fail("error", e, 2);
   } catch (const io::Interrupted& e) { // SIGINT/SIGTERM: checkpoint written, DIR.partial/ left
-    std::fprintf(stderr, "riser: %s\n", e.what());
+    if (is_root) std::fprintf(stderr, "riser: %s\n", e.what());
     return e.exit_status();
   } catch (const std::exception& e) {
-    return fail("failed", e, 1);
+    const int status = fail("failed", e, 1);
+#if defined(MATCHSTICK_WITH_MPI)
+    if (comm.size() > 1) { // the other ranks may be waiting in a collective
+      std::fprintf(stderr, "riser: rank %d: %s\n", comm.rank(), e.what());
+      MPI_Abort(MPI_COMM_WORLD, status);
+    }
+#endif
+    return status;
   }
   return 0;
 }

@@ -3,7 +3,7 @@
 
 MATCHSTICK_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 MATCHSTICK_PACKAGES=(g++ cmake make libeigen3-dev catch2 libfmt-dev libbenchmark-dev
-                     libcli11-dev libtomlplusplus-dev zlib1g-dev)
+                     libcli11-dev libtomlplusplus-dev zlib1g-dev libopenmpi-dev openmpi-bin)
 
 # ensure_packages [extra packages...]: installs the Debian packages that are missing.
 ensure_packages() {

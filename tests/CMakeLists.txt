@@ -68,6 +68,9 @@ endif()
 file(GLOB_RECURSE MATCHSTICK_HEADERS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
   ${PROJECT_SOURCE_DIR}/include/matchstick/*.hpp)
 set(header_sources)
+if(NOT MATCHSTICK_WITH_MPI) # the MPI headers need <mpi.h>
+  list(FILTER MATCHSTICK_HEADERS EXCLUDE REGEX "^matchstick/parallel/")
+endif()
 foreach(h IN LISTS MATCHSTICK_HEADERS)
   string(MAKE_C_IDENTIFIER ${h} id)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
@@ -76,6 +79,9 @@ foreach(h IN LISTS MATCHSTICK_HEADERS)
 endforeach()
 add_library(matchstick_header_check OBJECT ${header_sources})
 target_link_libraries(matchstick_header_check PRIVATE matchstick_dev)
+if(MATCHSTICK_WITH_MPI)
+  target_link_libraries(matchstick_header_check PRIVATE matchstick::mpi)
+endif()
 # Build the check as a test so a header that stops compiling alone fails ctest, not just make.
 add_test(NAME header_self_contained
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target matchstick_header_check)
@@ -90,4 +96,36 @@ if(NOT MATCHSTICK_SANITIZE)
       -DGENERATOR=${CMAKE_GENERATOR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
   set_tests_properties(consumer_package PROPERTIES LABELS package TIMEOUT 600)
+endif()
+
+# ---- the decomposition over MPI processes (issue 16): 1, 2 and 3 ranks against one process ----
+# tests/mpi_riser.cpp has its own main (MPI_Init); each run compares the state hash of the
+# decomposed riser with a serial riser's on rank 0, and continues a checkpoint on another rank
+# count. Oversubscribed on a 2-core machine: Open MPI then yields when idle (the environment
+# below), or three busy-polling ranks starve each other.
+if(MATCHSTICK_WITH_MPI)
+  add_executable(mpi_riser_test mpi_riser.cpp)
+  target_link_libraries(mpi_riser_test PRIVATE matchstick_dev matchstick::mpi)
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE matchstick_mpiexec_version
+                  ERROR_QUIET)
+  set(matchstick_mpi_flags)
+  if(matchstick_mpiexec_version MATCHES "Open MPI|OpenRTE")
+    set(matchstick_mpi_flags --oversubscribe)
+  endif()
+  set(matchstick_mpi_env "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_MCA_mpi_yield_when_idle=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  foreach(np 1 2 3)
+    add_test(NAME mpi_riser_np${np}
+      COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} ${matchstick_mpi_flags}
+              ${MPIEXEC_PREFLAGS} $<TARGET_FILE:mpi_riser_test> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(mpi_riser_np${np} PROPERTIES LABELS mpi TIMEOUT 900 PROCESSORS 2
+      ENVIRONMENT "${matchstick_mpi_env}")
+  endforeach()
+  # the driver under mpiexec: the same summary, files and frames as one process
+  if(MATCHSTICK_BUILD_EXAMPLES)
+    add_test(NAME mpi_riser_e2e_np2
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_riser_e2e.sh $<TARGET_FILE:riser>
+              ${MPIEXEC_EXECUTABLE} 2 ${CMAKE_CURRENT_BINARY_DIR}/mpi_riser_e2e ${matchstick_mpi_flags})
+    set_tests_properties(mpi_riser_e2e_np2 PROPERTIES LABELS mpi TIMEOUT 600 PROCESSORS 2
+      ENVIRONMENT "${matchstick_mpi_env}")
+  endif()
 endif()

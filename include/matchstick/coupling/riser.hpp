@@ -61,6 +61,7 @@
 #include <matchstick/coupling/phases.hpp>
 #include <matchstick/coupling/riser_checkpoint.hpp>
 #include <matchstick/coupling/riser_statistics.hpp>
+#include <matchstick/coupling/slab_decomposition.hpp>
 #include <matchstick/coupling/solids_field.hpp>
 #include <matchstick/detail/omp.hpp>
 #include <matchstick/forces/turbulent_dispersion.hpp>
@@ -231,27 +232,156 @@ public:
         ++counters_.fed;
       }
     }
+    if (dec_) own_after_whole_population();
     ex_.reserve(P_.size() * n_elements); // the records of every step from here on
     deposit_solids();
   }
 
   /// One particle step (Section 2.2.4 (ii)), and the gas step ((iii)–(iv)) every gas_every.
+  /// With a decomposition (decompose()), every rank calls it: its own cylinders and the ghost
+  /// copies of its neighbours' go through the per-cylinder phases, the ghosts are dropped and the
+  /// cylinders the advance took out of the slab migrate before the collisions (a cell's pairs
+  /// are then all on its owner), and the re-fed ones after the exits (slab_decomposition.hpp).
   void step() {
     const double dt = cfg_.dt;
+    if (dec_ && !ghosts_in_) timed(PhaseTimes::feed, [&] { add_ghosts(); });
     timed(PhaseTimes::packing, [&] { pack(dt); }); // solids field at x_n, particle stress
     if (gas_solver_ && cfg_.dispersion_on())
       timed(PhaseTimes::interpolate, [&] { advance_seen_turbulence(); }); // u'_seen (OU)
-    move_particles(dt);      // interpolate gas → element forces → advance bodies
+    move_particles(dt); // interpolate gas → element forces → advance bodies
+    if (dec_) {         // a cell's pairs are all on its owner: the ones moved out go first
+      drop_ghosts();    // (their exchange records stay in ex_)
+      timed(PhaseTimes::feed, [&] { dec_->migrate(arrays()); });
+    }
     collide_and_deposit(dt); // collide (pairs, walls) ∥ deposit exchange
     ++counters_.step;
-    timed(PhaseTimes::feed, [&] { exits_and_feed(); });
+    timed(PhaseTimes::feed, [&] {
+      exits_and_feed();
+      if (dec_) after_exits();
+    });
     if (counters_.step % cfg_.gas_every == 0) // storage by cell, before the field is deposited
       timed(PhaseTimes::feed, [&] { sort_by_cell(); });
     if (gas_solver_ && counters_.step % cfg_.gas_every == 0) {
       timed(PhaseTimes::deposit, [&] { deposit_sources(); }); // deposit volume, gas sources
       timed(PhaseTimes::gas_solve, [&] { advance_gas(); });
     }
-    if (stats_due()) timed(PhaseTimes::stats, [&] { orientation_.sample(P_, geo_, time()); });
+    if (stats_due()) timed(PhaseTimes::stats, [&] { sample_statistics(); });
+  }
+
+  // ---- processes (slab_decomposition.hpp) ---------------------------------------------------
+  /// Divides the run among the ranks of `d`: every rank builds the same Riser, then calls this
+  /// before initialise(), or after restore() (a checkpoint of any rank count: every rank reads
+  /// the whole state and keeps its own). Circulating mode only (the open top's swap-removal
+  /// reorders the storage across slabs), and on more than one rank the rod cross-section only
+  /// (per cylinder: a cell's pairs are its owner's). Throws InputError when a slab is thinner
+  /// than the ghost depth.
+  void decompose(SlabDecomposition& d) {
+    if (!cfg_.circulating)
+      throw InputError("parallel run: circulating = false is not supported with a "
+                       "decomposition (the exits' swap-removal reorders the cylinders across "
+                       "the slabs)");
+    if (d.ranks() > 1 && cfg_.cross_section_choice() != CrossSectionKind::rod)
+      throw InputError("parallel run: cross-section = element-pair (the paper's) is not "
+                       "supported on more than one rank: a cylinder's elements collide in the "
+                       "cells of every slab they reach, in the serial cell order; use "
+                       "cross-section = rod");
+    d.setup(grid_, ghost_depth());
+    dec_ = &d;
+    if (P_.size() > 0) own_after_whole_population();
+    counters_base_ = counters_;
+  }
+  const SlabDecomposition* decomposition() const noexcept { return dec_; }
+  /// The ghost depth D of slab_decomposition.hpp [m]: h_z/2 + 1.5 L + R, R the fine field's
+  /// deposit and sample reach in z (two fine layers and the kernel's diffusion, σ²/h + h).
+  double ghost_depth() const noexcept {
+    double R = 0.0;
+    if (cfg_.solids_field_on()) {
+      const double hf = cfg_.fine_spacing(2), s = cfg_.deposit_kernel()[2];
+      R = 3.0 * hf + s * s / hf;
+    }
+    return 0.5 * grid_.spacing().z() + 1.5 * cfg_.length() + R;
+  }
+  /// The cylinders this rank owns (all of them without a decomposition).
+  std::size_t own_cylinders() const noexcept {
+    if (!dec_) return P_.size();
+    std::size_t n = 0;
+    for (auto g : ghost_) n += g == 0;
+    return n;
+  }
+  /// Collective with a decomposition (every rank calls it): on the root, f(*this) with the whole
+  /// state as one process holds it (every cylinder in the serial storage order, the counters
+  /// summed, the exit times of the top slab's rank), then the rank's own state back; f is not
+  /// called on the other ranks. Without one, f(*this).
+  template <class F> void with_global_state(F&& f) {
+    if (!dec_) {
+      f(static_cast<const Riser&>(*this));
+      return;
+    }
+    Communicator& comm = dec_->communicator();
+    share_accumulators();
+    std::vector<CylinderRecord> all = dec_->gather(arrays());
+    // the counters each rank adds to (pairs, walls, packing): the base plus every rank's part
+    std::uint64_t part[6] = {counters_.particle_collisions - counters_base_.particle_collisions,
+                             counters_.wall_collisions - counters_base_.wall_collisions,
+                             counters_.adhesive_impulses - counters_base_.adhesive_impulses,
+                             counters_.collision_subcycles - counters_base_.collision_subcycles,
+                             counters_.escapes - counters_base_.escapes,
+                             counters_.packing_corrections - counters_base_.packing_corrections};
+    comm.sum(part, 6);
+    ExitTimeStatistics exits = exit_; // the top slab's rank records every exit
+    comm.broadcast(&exits, sizeof exits, dec_->top_rank());
+    // a fine cell's sum on a rank that is not its owner lacks the cylinders of the other slabs
+    // (their contributions are ≥ 0), so the largest over the ranks is the owners' largest
+    const double phi_max = comm.max(solids_.max_phi_s());
+    if (!dec_->is_root()) return;
+    CylinderParticles P_own = std::move(P_);
+    std::vector<double> ft_own = std::move(feed_time_);
+    std::vector<Vec3> us_own = std::move(u_seen_);
+    std::vector<std::uint64_t> key_own = std::move(key_);
+    std::vector<std::uint8_t> ghost_own = std::move(ghost_);
+    const RiserCounters c_own = counters_;
+    const ExitTimeStatistics e_own = exit_;
+    P_ = CylinderParticles{};
+    feed_time_.clear();
+    u_seen_.clear();
+    key_.clear();
+    ghost_.clear();
+    ParticleArrays g = arrays();
+    for (const auto& rec : all) append_cylinder(g, rec, 0);
+    counters_.particle_collisions = counters_base_.particle_collisions + part[0];
+    counters_.wall_collisions = counters_base_.wall_collisions + part[1];
+    counters_.adhesive_impulses = counters_base_.adhesive_impulses + part[2];
+    counters_.collision_subcycles = counters_base_.collision_subcycles + part[3];
+    counters_.escapes = counters_base_.escapes + part[4];
+    counters_.packing_corrections = counters_base_.packing_corrections + part[5];
+    exit_ = exits;
+    max_phi_s_ = phi_max;
+    const bool current = solids_current_;
+    const auto own_back = [&] {
+      P_ = std::move(P_own);
+      feed_time_ = std::move(ft_own);
+      u_seen_ = std::move(us_own);
+      key_ = std::move(key_own);
+      ghost_ = std::move(ghost_own);
+      counters_ = c_own;
+      exit_ = e_own;
+      solids_current_ = current;
+      max_phi_s_.reset();
+    };
+    try {
+      f(static_cast<const Riser&>(*this));
+    } catch (...) {
+      own_back();
+      throw;
+    }
+    own_back();
+  }
+  /// state_hash() of the whole state, on every rank (collective with a decomposition).
+  std::uint64_t global_state_hash() {
+    std::uint64_t h = 0;
+    with_global_state([&](const Riser& r) { h = r.state_hash(); });
+    if (dec_) dec_->communicator().broadcast(&h, sizeof h, 0);
+    return h;
   }
 
   double time() const noexcept { return static_cast<double>(counters_.step) * cfg_.dt; }
@@ -321,8 +451,11 @@ public:
   double packed_bed_height() const noexcept {
     return solid_volume() / (cfg_.riser[0] * cfg_.riser[1] * cfg_.packing_limit_value());
   }
-  /// The particle-scale solids field (fine deposition grid; empty when off).
+  /// The particle-scale solids field (fine deposition grid; empty when off; with a
+  /// decomposition this rank's, exact in its slab).
   const SolidsField& solids() const noexcept { return solids_; }
+  /// The largest fine-cell solid fraction (over every rank inside with_global_state()).
+  double max_phi_s() const noexcept { return max_phi_s_ ? *max_phi_s_ : solids_.max_phi_s(); }
   double hydraulic_diameter() const noexcept {
     return 2.0 * cfg_.riser[0] * cfg_.riser[1] / (cfg_.riser[0] + cfg_.riser[1]);
   }
@@ -443,9 +576,10 @@ private:
     if (!solids_current_) deposit_solids(SolidsMoments::full);
     solids_current_ = false; // the correction moves the cylinders
     if (!cfg_.packing_on()) return;
-    counters_.packing_corrections += apply_packing_correction<n_elements>(
-                                         P_, 0, P_.size(), solids_, stress_, dt, cfg_.restitution)
-                                         .corrected;
+    counters_.packing_corrections +=
+        apply_packing_correction<n_elements>(P_, 0, P_.size(), solids_, stress_, dt,
+                                             cfg_.restitution, 1e-3, dec_ ? ghost_.data() : nullptr)
+            .corrected;
   }
 
   /// The cylinders and their per-cylinder arrays re-sorted by the cell of their centroid on the
@@ -453,10 +587,71 @@ private:
   /// phase; it changes sums only in their round-off order.
   void sort_by_cell() {
     const StructuredGrid& g = cfg_.solids_field_on() ? solids_.grid() : grid_;
-    if (!order_.compute(P_, g)) return;
-    order_.permute(P_);
-    order_.permute(feed_time_);
-    order_.permute(u_seen_);
+    if (order_.compute(P_, g)) {
+      order_.permute(P_);
+      order_.permute(feed_time_);
+      order_.permute(u_seen_);
+    }
+    if (dec_) // the new storage order as every cylinder's key (its sort key)
+      for (std::size_t n = 0; n < P_.size(); ++n)
+        key_[n] = (static_cast<std::uint64_t>(g.cell_index_of(P_.x_w[n])) << 32) | P_.id[n];
+  }
+
+  ParticleArrays arrays() noexcept { return {P_, feed_time_, u_seen_, key_, ghost_}; }
+  /// Every rank built the whole population (initial feed, restore): keys in its storage order,
+  /// then each keeps its own.
+  void own_after_whole_population() {
+    key_.resize(P_.size());
+    for (std::size_t n = 0; n < P_.size(); ++n) key_[n] = n;
+    ghost_.assign(P_.size(), 0);
+    dec_->keep_own(arrays());
+    ghosts_in_ = false;
+    solids_current_ = false;
+  }
+  void add_ghosts() {
+    dec_->add_ghosts(arrays());
+    ghosts_in_ = true;
+    solids_current_ = false;
+  }
+  void drop_ghosts() {
+    SlabDecomposition::drop_ghosts(arrays());
+    ghosts_in_ = false;
+  }
+  /// The feed counter and the exits are the top slab's (every exit passes through it); then the
+  /// re-fed cylinders go to the ranks of the base.
+  void after_exits() {
+    std::uint64_t c[3] = {counters_.feed_counter, counters_.fed, counters_.exited};
+    dec_->communicator().broadcast(c, sizeof c, dec_->top_rank());
+    counters_.feed_counter = c[0];
+    counters_.fed = c[1];
+    counters_.exited = c[2];
+    dec_->migrate(arrays());
+  }
+  /// The owners' cell sums of the exchange and the volume to every rank.
+  void share_accumulators() {
+    dec_->share_cells(acc_.impulse_w);
+    dec_->share_cells(acc_.K_dt);
+    dec_->share_cells(acc_.Kv_dt);
+    dec_->share_cells(acc_.V_s);
+  }
+  /// The orientation statistics of the step's state (on the root alone with a decomposition:
+  /// every cylinder there, in the serial order).
+  void sample_statistics() {
+    if (!dec_) {
+      orientation_.sample(P_, geo_, time());
+      return;
+    }
+    const std::vector<CylinderRecord> all = dec_->gather(arrays());
+    if (!dec_->is_root()) return;
+    CylinderParticles& Q = sample_scratch_;
+    Q = CylinderParticles{};
+    std::vector<double> ft;
+    std::vector<Vec3> us;
+    std::vector<std::uint64_t> k;
+    std::vector<std::uint8_t> gh;
+    ParticleArrays a{Q, ft, us, k, gh};
+    for (const auto& rec : all) append_cylinder(a, rec, 0);
+    orientation_.sample(Q, geo_, time());
   }
 
   /// u'_seen of every cylinder one step on (exact OU, forces/turbulent_dispersion.hpp) with the
@@ -482,6 +677,7 @@ private:
   /// which then takes this deposit as its own (the same positions in the same storage order, so
   /// the same sums) instead of depositing again.
   void deposit_sources() {
+    if (dec_ && !ghosts_in_) add_ghosts();
     if (cfg_.solids_field_on()) {
       deposit_solids(SolidsMoments::full); // the volume at the gas step's positions (Eq. 1)
       solids_.restrict_volume(acc_.V_s);
@@ -489,6 +685,7 @@ private:
       acc_.clear_volume();
       deposit_volume(acc_, grid_, P_, all_particles(P_), cfg_.parcel_weight);
     }
+    if (dec_) share_accumulators(); // every cell's sums from its owner
     counters_.phi_g_clamped +=
         gas_sources(acc_, grid_, CellRange{0, grid_.cells()}, acc_.time, cfg_.density, Gas{},
                     *gas_solver_, gas_momentum_, std::span<SeenTurbulence>(seen_cells_));
@@ -592,6 +789,13 @@ private:
   std::vector<SeenTurbulence> seen_cells_; ///< per gas cell: k, τ_t,sg
   std::vector<Vec3> u_seen_;               ///< per cylinder: u'_seen [m/s]
   ParticleOrder order_;                    ///< the re-sorting by cell (its workspace)
+  SlabDecomposition* dec_ = nullptr;       ///< the processes' slabs (none: one process)
+  std::vector<std::uint64_t> key_;         ///< with dec_: each cylinder's serial storage order
+  std::vector<std::uint8_t> ghost_;        ///< with dec_: 1 for a neighbour's ghost copy
+  bool ghosts_in_ = false;                 ///< the ghosts are in P_ (until the collisions)
+  RiserCounters counters_base_;            ///< the counters when decompose() was called
+  CylinderParticles sample_scratch_;       ///< the gathered cylinders of a statistics sample
+  std::optional<double> max_phi_s_;        ///< every rank's largest φs (in with_global_state)
   bool solids_current_ = false; ///< solids_ holds the full deposit of P_ as it stands (pack())
   Vec3 gas_momentum_ = Vec3::Zero();
   Vec3 element_momentum_ = Vec3::Zero();

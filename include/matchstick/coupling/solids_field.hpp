@@ -709,15 +709,18 @@ struct PackingStats {
 /// The packing correction (header) for cylinders [n0, n1): velocity, position and angular
 /// velocity. `restitution` is the e of the limiter. The field must have been deposited from P as
 /// it is by deposit_cylinders<N>(field, P, SolidsMoments::full, stress): the elements' samples
-/// use the deposition's records (their fine-grid weights), not recomputed positions.
+/// use the deposition's records (their fine-grid weights), not recomputed positions. Cylinders
+/// with a non-zero `uncounted[n]` (a decomposition's ghost copies, slab_decomposition.hpp) are
+/// corrected but left out of the count.
 template <int N, ParticleStressModel Stress>
 PackingStats apply_packing_correction(CylinderParticles& P, std::size_t n0, std::size_t n1,
                                       const SolidsField& field, const Stress& stress, double dt,
-                                      double restitution, double phi_s_floor = 1e-3) {
+                                      double restitution, double phi_s_floor = 1e-3,
+                                      const std::uint8_t* uncounted = nullptr) {
   PackingStats st;
   if constexpr (!Stress::active) {
     (void)P, (void)n0, (void)n1, (void)field, (void)stress, (void)dt, (void)restitution,
-        (void)phi_s_floor;
+        (void)phi_s_floor, (void)uncounted;
     return st;
   } else {
     // each cylinder reads the field and writes only itself: threads over cylinders, the result
@@ -789,7 +792,7 @@ PackingStats apply_packing_correction(CylinderParticles& P, std::size_t n0, std:
       const double end_speed = 0.5 * P.L[n] * domega_b.norm(), du_norm = du.norm();
       if (end_speed > du_norm) domega_b *= du_norm / end_speed;
       P.omega_b[n] += domega_b;
-      ++mine;
+      if (!uncounted || !uncounted[n]) ++mine;
     }
     MATCHSTICK_OMP(omp atomic)
     corrected += mine;

@@ -300,7 +300,7 @@ std::string summary_json(const RiserT& r, double wall_time_s, bool restarted,
     j.value("upper_half_fraction", b.upper_half);
     j.value("sigma_vz_m_s", b.sigma_vz);
     j.value("granular_temperature_m2_s2", b.granular_temperature);
-    j.value("max_phi_s", r.solids().max_phi_s());
+    j.value("max_phi_s", r.max_phi_s());
     j.value("packing_corrections", n.packing_corrections);
     j.end_object();
   }

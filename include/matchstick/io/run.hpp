@@ -296,6 +296,9 @@ inline std::string resume_command(const coupling::RiserConfig& c, const fs::path
 /// One simulation of the Riser `r` (initialised here, or already restored when `restarted`) into
 /// the directory `work` (which exists). Returns what a regime map lists of it. Stops at the
 /// first step boundary after SIGINT/SIGTERM (StopSignals) and throws Interrupted.
+/// With a decomposition (r.decompose() called: every rank runs this), the files are the root's,
+/// written from the whole state (Riser::with_global_state), the progress line is printed at each
+/// tenth of the run, and a stop signal is agreed on by every rank before it acts.
 template <class Model>
 CaseResult run_case(coupling::Riser<Model>& r, const coupling::RiserConfig& cfg,
                     const std::filesystem::path& work, bool restarted) {
@@ -304,9 +307,13 @@ CaseResult run_case(coupling::Riser<Model>& r, const coupling::RiserConfig& cfg,
 #if defined(_OPENMP)
   omp_set_num_threads(static_cast<int>(cfg.threads));
 #endif
+  const coupling::SlabDecomposition* dec = r.decomposition();
+  const bool root = !dec || dec->is_root();
   if (!restarted) r.initialise();
-  ensure_directory(work / "particles");
-  if (cfg.gas_phase_on) ensure_directory(work / "gas");
+  if (root) {
+    ensure_directory(work / "particles");
+    if (cfg.gas_phase_on) ensure_directory(work / "gas");
+  }
 
   const std::int64_t end_step = r.steps_for(cfg.end_time);
   const auto every = [&r](double interval) {
@@ -322,67 +329,101 @@ CaseResult run_case(coupling::Riser<Model>& r, const coupling::RiserConfig& cfg,
       gframes.emplace_back(static_cast<double>(s) * cfg.dt, detail::frame_name("gas", s));
     }
   const auto write_frame = [&] {
-    const std::int64_t s = r.counters().step;
-    const std::string pf = detail::frame_name("particles", s);
-    write_file_atomically(work / pf,
-                          [&](std::ostream& o) { write_particles_vtp(o, r.particles()); });
-    pframes.emplace_back(r.time(), pf);
-    if (r.gas_solver()) {
-      const std::string gf = detail::frame_name("gas", s);
-      write_file_atomically(work / gf, [&](std::ostream& o) { write_gas_vtr(o, *r.gas_solver()); });
-      gframes.emplace_back(r.time(), gf);
-    }
-    detail::write_series(work, pframes, gframes);
+    r.with_global_state([&](const coupling::Riser<Model>& g) {
+      const std::int64_t s = g.counters().step;
+      const std::string pf = detail::frame_name("particles", s);
+      write_file_atomically(work / pf,
+                            [&](std::ostream& o) { write_particles_vtp(o, g.particles()); });
+      pframes.emplace_back(g.time(), pf);
+      if (g.gas_solver()) {
+        const std::string gf = detail::frame_name("gas", s);
+        write_file_atomically(work / gf,
+                              [&](std::ostream& o) { write_gas_vtr(o, *g.gas_solver()); });
+        gframes.emplace_back(g.time(), gf);
+      }
+      detail::write_series(work, pframes, gframes);
+    });
   };
   const auto write_checkpoint = [&] {
-    write_checkpoint_file(work / "checkpoint.bin",
-                          [&r](std::ostream& o) { r.write_checkpoint(o); });
+    r.with_global_state([&](const coupling::Riser<Model>& g) {
+      write_checkpoint_file(work / "checkpoint.bin",
+                            [&g](std::ostream& o) { g.write_checkpoint(o); });
+    });
   };
   const auto wall_s = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
   // a stop request: the state at this step boundary, and how to continue from it
   const auto stop = [&](int sig) {
     write_checkpoint();
-    write_file_atomically(work / "summary.json", summary_json(r, wall_s(), restarted, true));
     const std::string line = fmt::format(
         "interrupted by {} at t = {} s (step {} of {}); checkpoint written; continue with: {}",
         detail::signal_name(sig), r.time(), r.counters().step, end_step,
         detail::resume_command(cfg, work / "checkpoint.bin", cfg.output));
-    write_file_atomically(work / "INTERRUPTED.txt", line + "\n");
+    r.with_global_state([&](const coupling::Riser<Model>& g) {
+      write_file_atomically(work / "summary.json", summary_json(g, wall_s(), restarted, true));
+      write_file_atomically(work / "INTERRUPTED.txt", line + "\n");
+    });
     throw Interrupted(sig, line);
+  };
+  // the signal every rank acts on: the largest any rank received (one reduction per step)
+  const auto stop_requested = [&] {
+    const int sig = detail::stop_signal.load(std::memory_order_relaxed);
+    if (!dec) return sig;
+    return static_cast<int>(dec->communicator().max(static_cast<double>(sig)));
   };
 
   // SIGINT/SIGTERM stop at a step boundary from here on (not during the initial steady gas
   // solve, which can take long on a large grid and has nothing to save: it ends the program)
   const detail::StopSignals signals;
   detail::Progress progress(cfg.quiet);
+  const auto progress_report = [&](const coupling::Riser<Model>& g, std::int64_t end, bool final) {
+    progress.report(g, end, final);
+  };
+  int last_tenth = -1;
+  const auto report = [&](bool final) {
+    if (!dec) return progress_report(r, end_step, final);
+    const int tenth = end_step > 0 ? static_cast<int>(10 * r.counters().step / end_step) : 10;
+    if (!final && tenth == last_tenth) return;
+    last_tenth = tenth;
+    r.with_global_state(
+        [&](const coupling::Riser<Model>& g) { progress_report(g, end_step, final); });
+  };
   if (write_steps > 0 && r.counters().step % write_steps == 0 && !restarted) write_frame();
   while (r.counters().step < end_step) {
-    if (const int sig = detail::stop_signal.load(std::memory_order_relaxed)) stop(sig);
+    if (const int sig = stop_requested()) stop(sig);
     r.step();
     const std::int64_t s = r.counters().step;
     if (write_steps > 0 && s % write_steps == 0) write_frame();
     if (ckpt_steps > 0 && s % ckpt_steps == 0) write_checkpoint();
-    progress.report(r, end_step, false);
+    report(false);
   }
   if (write_steps == 0 || r.counters().step % write_steps != 0) write_frame();
-  progress.report(r, end_step, true);
+  report(true);
 
   const double wall = wall_s();
-  write_file_atomically(work / "orientation.csv", orientation_csv(r.orientation()));
-  write_file_atomically(work / "orientation_series.csv", orientation_series_csv(r.orientation()));
-  write_file_atomically(work / "exit_time.csv", exit_time_csv(r.exit_times()));
-  if (r.gas_solver())
-    write_file_atomically(work / "gas_profiles.csv", gas_profiles_csv(*r.gas_solver()));
-  write_file_atomically(work / "summary.json", summary_json(r, wall, restarted));
-  std::error_code ec;
-  std::filesystem::remove(work / "INTERRUPTED.txt", ec); // a continued run has completed
-  if (!cfg.quiet) detail::print_phase_times(r, wall);
-  return case_result(r);
+  CaseResult result;
+  r.with_global_state([&](const coupling::Riser<Model>& g) {
+    write_file_atomically(work / "orientation.csv", orientation_csv(g.orientation()));
+    write_file_atomically(work / "orientation_series.csv", orientation_series_csv(g.orientation()));
+    write_file_atomically(work / "exit_time.csv", exit_time_csv(g.exit_times()));
+    if (g.gas_solver())
+      write_file_atomically(work / "gas_profiles.csv", gas_profiles_csv(*g.gas_solver()));
+    write_file_atomically(work / "summary.json", summary_json(g, wall, restarted));
+    std::error_code ec;
+    std::filesystem::remove(work / "INTERRUPTED.txt", ec); // a continued run has completed
+    if (!cfg.quiet) detail::print_phase_times(g, wall);
+    result = case_result(g);
+  });
+  return result;
 }
 
 /// The whole run of the case `cfg` (or of its sweep) into cfg.output, as the header says.
-/// choose(c) returns a std::variant of model bundles: the one to run for the case c.
-template <class Choose> void run_riser(coupling::RiserConfig cfg, Choose&& choose) {
+/// choose(c) returns a std::variant of model bundles: the one to run for the case c. With `dec`
+/// (every rank of an MPI run calls this with its SlabDecomposition) each case's Riser is
+/// decomposed once built (and restored), and the directories and files are the root rank's.
+template <class Choose>
+void run_riser(coupling::RiserConfig cfg, Choose&& choose,
+               coupling::SlabDecomposition* dec = nullptr) {
+  const bool root = !dec || dec->is_root();
   namespace fs = std::filesystem;
   // 1. before any work
   if (cfg.no_particles) cfg.particles = 0;
@@ -401,6 +442,7 @@ template <class Choose> void run_riser(coupling::RiserConfig cfg, Choose&& choos
   const fs::path work = cfg.output + ".partial";
   bool work_created = false;
   const auto make_work = [&] {
+    if (!root) return;
     if (!restart && fs::exists(work)) fs::remove_all(work);
     work_created = !fs::exists(work);
     ensure_directory(work);
@@ -416,6 +458,7 @@ template <class Choose> void run_riser(coupling::RiserConfig cfg, Choose&& choos
 #endif
           coupling::Riser<M> r(c);
           if (restart) restore_checkpoint(r, payload, c.restart);
+          if (dec) r.decompose(*dec);
           before_work();
           return run_case<M>(r, c, into, restart);
         },
@@ -431,8 +474,10 @@ template <class Choose> void run_riser(coupling::RiserConfig cfg, Choose&& choos
       for (const auto& v : sweep->values) { // 3. each case of the sweep
         const coupling::RiserConfig c = detail::sweep_case(cfg, *sweep, v);
         const std::string sub = fs::path(c.output).filename().string();
-        if (!cfg.quiet) std::printf("== %s\n", sub.c_str());
-        const CaseResult res = simulate(c, work / sub, [&] { ensure_directory(work / sub); });
+        if (!cfg.quiet && root) std::printf("== %s\n", sub.c_str());
+        const CaseResult res = simulate(c, work / sub, [&] {
+          if (root) ensure_directory(work / sub);
+        });
         const coupling::OrientationStatistics& st = res.orientation;
         regime += sweep_regime_row(v, res);
         for (int b = 0; b < coupling::n_theta_bins; ++b)
@@ -440,13 +485,17 @@ template <class Choose> void run_riser(coupling::RiserConfig cfg, Choose&& choos
                              (b + 1) * coupling::theta_bin_deg,
                              csv_number(st.fraction(coupling::OrientationStatistics::up, b)));
       }
-      write_file_atomically(work / "sweep_orientation.csv", csv);
-      write_file_atomically(work / "sweep_regime.csv", regime);
-      write_file_atomically(work / "sweep_key.txt", sweep->key + "\n");
+      if (root) {
+        write_file_atomically(work / "sweep_orientation.csv", csv);
+        write_file_atomically(work / "sweep_regime.csv", regime);
+        write_file_atomically(work / "sweep_key.txt", sweep->key + "\n");
+      }
     }
     // 4. publish
-    if (fs::exists(dir)) fs::remove_all(dir);
-    fs::rename(work, dir);
+    if (root) {
+      if (fs::exists(dir)) fs::remove_all(dir);
+      fs::rename(work, dir);
+    }
   } catch (const InputError&) { // e.g. a checkpoint of another case: nothing was run
     std::error_code ec;
     if (work_created) fs::remove_all(work, ec);
@@ -456,7 +505,7 @@ template <class Choose> void run_riser(coupling::RiserConfig cfg, Choose&& choos
   } catch (const std::exception& e) {
     throw RunFailed(fmt::format("{} (partial results in {})", e.what(), work.string()));
   }
-  if (!cfg.quiet) std::printf("results in %s\n", dir.string().c_str());
+  if (!cfg.quiet && root) std::printf("results in %s\n", dir.string().c_str());
 }
 
 } // namespace matchstick::io

@@ -1,0 +1,166 @@
+// The riser divided among MPI ranks (coupling/slab_decomposition.hpp,
+// parallel/mpi_communicator.hpp; issue 16, parts 2–3) gives the state of one process bit for bit.
+// Run by ctest as `mpiexec -n 1|2|3 mpi_riser_test`. Rank 0 runs each case a second time without a
+// decomposition, step by step beside the decomposed run, and the two state hashes (FNV-1a over
+// every cylinder, the gas, the accumulators, the counters and the statistics) must be equal at
+// every 5th step. The cases exercise what the decomposition must get right:
+//   a. 6.5 m/s, 5000 cylinders fed over the whole height: ghosts at every slab boundary,
+//      cylinders crossing them every step (and colliding in the cell they moved into: before the
+//      migration was moved ahead of the collisions, the first pair missed was at step 219 on two
+//      ranks), exits through the top and re-feeds into the lower slabs;
+//   b. parcels of W = 2 (the fine field diffused along z: a wider reach across the boundaries);
+//   c. the paper's model (no fine field: the gas grid's deposits alone) with the rod cross
+//      section (its element pairs collide across slabs, which decompose() refuses);
+//   d. a checkpoint written by the decomposed run (gathered on rank 0) and continued on another
+//      rank count (a sub-communicator of one rank fewer, at least one) to the serial run's
+//      state;
+//   e. the paper's bed (5 m/s, the cylinders fed at the base): its state hash at 0.2 s.
+// Exit status 0 when every comparison holds; a differing hash names the case and the step.
+#include <matchstick/coupling/riser.hpp>
+#include <matchstick/parallel/mpi_communicator.hpp>
+
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+using namespace matchstick;
+using namespace matchstick::coupling;
+
+namespace {
+
+int failures = 0;
+
+RiserConfig base_case(long N, double U, double end_time, double feed_layer) {
+  RiserConfig c;
+  c.particles = N;
+  c.inlet_velocity = U;
+  c.end_time = end_time;
+  c.feed_layer = feed_layer;
+  c.write_every = 0;
+  c.quiet = true;
+  c.threads = 1;
+  validate(c);
+  return c;
+}
+
+/// Steps a decomposed riser and (on rank 0) a serial one side by side; compares hashes.
+template <class Model>
+void compare(const char* name, const RiserConfig& c, parallel::MpiCommunicator& comm) {
+  SlabDecomposition dec(comm);
+  Riser<Model> r(c);
+  r.decompose(dec);
+  r.initialise();
+  std::optional<Riser<Model>> serial;
+  if (comm.rank() == 0) {
+    serial.emplace(c);
+    serial->initialise();
+  }
+  const auto steps = r.steps_for(c.end_time);
+  int bad = 0;
+  std::uint64_t exited = 0;
+  for (std::int64_t k = 1; k <= steps; ++k) {
+    r.step();
+    if (serial) serial->step();
+    if (k % 5 != 0 && k != 1) continue;
+    const std::uint64_t h = r.global_state_hash();
+    if (serial && h != serial->state_hash()) {
+      if (bad++ < 3)
+        std::printf("FAIL %s: step %lld: %d ranks %016llx, one process %016llx\n", name,
+                    static_cast<long long>(k), comm.size(), static_cast<unsigned long long>(h),
+                    static_cast<unsigned long long>(serial->state_hash()));
+    }
+    exited = r.counters().exited;
+  }
+  if (comm.rank() == 0)
+    std::printf("%s %s: %d ranks, %lld steps, %llu exits, slab of rank 0 layers [0, %d): %s\n",
+                bad ? "FAIL" : "ok", name, comm.size(), static_cast<long long>(steps),
+                static_cast<unsigned long long>(exited), dec.end_layer(0),
+                bad ? "hashes differ" : "every hash equal");
+  failures += bad;
+}
+
+/// d: written on every rank of `comm`, continued on a sub-communicator of one rank fewer.
+void restart_on_fewer_ranks(parallel::MpiCommunicator& comm) {
+  const RiserConfig c = base_case(1500, 6.5, 0.2, 3.0);
+  std::string bytes;
+  {
+    SlabDecomposition dec(comm);
+    Riser<SoundModel> r(c);
+    r.decompose(dec);
+    r.initialise();
+    for (std::int64_t k = 0; k < r.steps_for(0.1) + 3; ++k) r.step(); // mid gas step
+    r.with_global_state([&](const Riser<SoundModel>& g) { bytes = g.checkpoint_bytes(); });
+    std::uint64_t n = bytes.size();
+    comm.broadcast(&n, sizeof n, 0);
+    bytes.resize(n);
+    comm.broadcast(bytes.data(), n, 0);
+  }
+  const int keep = std::max(1, comm.size() - 1);
+  MPI_Comm sub = MPI_COMM_NULL;
+  MPI_Comm_split(MPI_COMM_WORLD, comm.rank() < keep ? 0 : MPI_UNDEFINED, comm.rank(), &sub);
+  std::uint64_t h = 0;
+  if (sub != MPI_COMM_NULL) {
+    parallel::MpiCommunicator fewer(sub);
+    SlabDecomposition dec(fewer);
+    Riser<SoundModel> r(c);
+    r.restore(bytes);
+    r.decompose(dec);
+    while (r.counters().step < r.steps_for(c.end_time)) r.step();
+    h = r.global_state_hash();
+    MPI_Comm_free(&sub);
+  }
+  if (comm.rank() == 0) {
+    Riser<SoundModel> s(c);
+    s.initialise();
+    while (s.counters().step < s.steps_for(c.end_time)) s.step();
+    const bool ok = h == s.state_hash();
+    std::printf("%s checkpoint of %d ranks continued on %d: %016llx, one process %016llx\n",
+                ok ? "ok" : "FAIL", comm.size(), keep, static_cast<unsigned long long>(h),
+                static_cast<unsigned long long>(s.state_hash()));
+    failures += ok ? 0 : 1;
+  }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  parallel::MpiSession session(argc, argv);
+  parallel::MpiCommunicator comm;
+  try {
+    compare<SoundModel>("a. 6.5 m/s, fed over the height", base_case(5000, 6.5, 0.3, 3.0), comm);
+    RiserConfig w2 = base_case(1500, 5.0, 0.15, 3.0);
+    w2.parcel_weight = 2.0;
+    compare<SoundModel>("b. parcels W = 2", w2, comm);
+    RiserConfig paper = base_case(2000, 6.5, 0.15, 3.0);
+    paper.model = ModelKind::paper;
+    paper.cross_section = CrossSectionKind::rod; // element pairs span slabs (refused: decompose())
+    validate(paper);
+    compare<PaperModel>("c. the paper's model", paper, comm);
+    if (comm.size() > 1) { // the paper's element-pair cross-section is refused, by name
+      RiserConfig ep = paper;
+      ep.cross_section.reset();
+      SlabDecomposition dec(comm);
+      Riser<PaperModel> r(ep);
+      bool refused = false;
+      try {
+        r.decompose(dec);
+      } catch (const InputError& e) {
+        refused = std::string(e.what()).find("element-pair") != std::string::npos;
+      }
+      if (comm.rank() == 0)
+        std::printf("%s element-pair cross-section refused on %d ranks\n", refused ? "ok" : "FAIL",
+                    comm.size());
+      failures += refused ? 0 : 1;
+    }
+    restart_on_fewer_ranks(comm);
+    compare<SoundModel>("e. the paper's bed", base_case(5000, 5.0, 0.2, 0.1), comm);
+  } catch (const std::exception& e) {
+    std::printf("FAIL: rank %d: %s\n", comm.rank(), e.what());
+    std::fflush(stdout);
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+  int f = failures, all = 0;
+  MPI_Allreduce(&f, &all, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+  return all == 0 ? 0 : 1;
+}

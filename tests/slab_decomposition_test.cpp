@@ -1,0 +1,183 @@
+// SlabDecomposition (coupling/slab_decomposition.hpp) without MPI: the record of a cylinder, the
+// merge by key that keeps every rank's storage the serial storage restricted to it, the slabs and
+// the ghost depth, the refusals, and a riser decomposed over one process stepping bit for bit as
+// the undecomposed one. The decomposition over 1, 2 and 3 MPI ranks is tests/mpi_riser.cpp's.
+#include <matchstick/coupling/riser.hpp>
+#include <matchstick/coupling/slab_decomposition.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+using namespace matchstick;
+using namespace matchstick::coupling;
+
+namespace {
+
+/// A communicator that only answers rank() and size() (what setup() and owner() ask).
+class Sized final : public Communicator {
+public:
+  Sized(int rank, int size) : rank_(rank), size_(size) {}
+  int rank() const noexcept override { return rank_; }
+  int size() const noexcept override { return size_; }
+  void exchange(const std::vector<std::vector<char>>&, std::vector<std::vector<char>>&) override {
+    throw std::logic_error("no messages in this test");
+  }
+  std::vector<char> allgather(const std::vector<char>&) override {
+    throw std::logic_error("no messages in this test");
+  }
+  void broadcast(void*, std::size_t, int) override {
+    throw std::logic_error("no messages in this test");
+  }
+  void sum(std::uint64_t*, std::size_t) override {
+    throw std::logic_error("no messages in this test");
+  }
+  double max(double) override { throw std::logic_error("no messages in this test"); }
+
+private:
+  int rank_, size_;
+};
+
+struct Arrays {
+  CylinderParticles P;
+  std::vector<double> ft;
+  std::vector<Vec3> us;
+  std::vector<std::uint64_t> key;
+  std::vector<std::uint8_t> ghost;
+  ParticleArrays view() { return {P, ft, us, key, ghost}; }
+  void add(double z, std::uint64_t k, std::uint32_t id) {
+    P.add(Vec3(0.1, 0.2, z), Vec3(0.3, -0.4, 1.0 / 3.0), Quat(0.9, 0.1, -0.3, 0.2),
+          Vec3(1.5, -2.5, 0.1), 0.004, 0.032, 600.0, id);
+    ft.push_back(0.125 * id);
+    us.emplace_back(0.01 * id, -0.02, 1e-3);
+    key.push_back(k);
+    ghost.push_back(0);
+  }
+};
+
+} // namespace
+
+TEST_CASE("slab decomposition: a cylinder's record round-trips bit for bit", "[decomposition]") {
+  Arrays a;
+  a.add(1.2345678901234567, 42, 7);
+  auto v = a.view();
+  const CylinderRecord r = pack_cylinder(v, 0);
+  Arrays b;
+  auto w = b.view();
+  append_cylinder(w, r, 1);
+  CHECK(b.P.x_w[0] == a.P.x_w[0]);
+  CHECK(b.P.u_w[0] == a.P.u_w[0]);
+  CHECK(b.P.q_wb[0].coeffs() == a.P.q_wb[0].coeffs()); // not renormalised on the way
+  CHECK(b.P.omega_b[0] == a.P.omega_b[0]);
+  CHECK(b.P.mass[0].m == a.P.mass[0].m);
+  CHECK(b.P.mass[0].J_b == a.P.mass[0].J_b);
+  CHECK(b.P.id[0] == 7);
+  CHECK(b.ft[0] == a.ft[0]);
+  CHECK(b.us[0] == a.us[0]);
+  CHECK(b.key[0] == 42);
+  CHECK(b.ghost[0] == 1);
+}
+
+TEST_CASE("slab decomposition: arrivals are merged in key order; compaction keeps the order",
+          "[decomposition]") {
+  Arrays a;
+  for (std::uint64_t k : {2u, 5u, 9u, 12u})
+    a.add(0.1 * static_cast<double>(k), k, static_cast<std::uint32_t>(k));
+  Arrays src;
+  for (std::uint64_t k : {11u, 1u, 6u})
+    src.add(0.1 * static_cast<double>(k), k, static_cast<std::uint32_t>(k));
+  std::vector<CylinderRecord> in;
+  for (std::size_t n = 0; n < src.P.size(); ++n) in.push_back(pack_cylinder(src.view(), n));
+  auto v = a.view();
+  merge_by_key(v, in, 1);
+  REQUIRE(a.P.size() == 7);
+  const std::vector<std::uint64_t> want{1, 2, 5, 6, 9, 11, 12};
+  CHECK(a.key == want);
+  for (std::size_t n = 0; n < a.P.size(); ++n) {
+    CHECK(a.P.id[n] == a.key[n]); // each cylinder's arrays moved together
+    CHECK(a.P.x_w[n].z() == 0.1 * static_cast<double>(a.key[n]));
+    CHECK(a.ghost[n] == (a.key[n] == 1 || a.key[n] == 6 || a.key[n] == 11 ? 1 : 0));
+  }
+  SlabDecomposition::drop_ghosts(a.view());
+  CHECK(a.key == std::vector<std::uint64_t>{2, 5, 9, 12});
+  // the same key twice is a broken invariant, not a silent duplicate
+  std::vector<CylinderRecord> twice{pack_cylinder(a.view(), 1)};
+  auto v2 = a.view();
+  CHECK_THROWS_AS(merge_by_key(v2, twice, 0), std::logic_error);
+}
+
+TEST_CASE("slab decomposition: slabs of whole layers, owners, the ghost depth, refusals",
+          "[decomposition]") {
+  const StructuredGrid g(5, 5, 30, 0.5, 0.5, 3.0);
+  Sized three(1, 3);
+  SlabDecomposition d(three);
+  d.setup(g, 0.111);
+  CHECK(d.first_layer(0) == 0);
+  CHECK(d.end_layer(0) == 10);
+  CHECK(d.first_layer(2) == 20);
+  CHECK(d.end_layer(2) == 30);
+  CHECK(d.owner(Vec3(0.2, 0.2, 0.999)) == 0);
+  CHECK(d.owner(Vec3(0.2, 0.2, 1.0)) == 1); // the cell of z = 1.0 is layer 10
+  CHECK(d.owner(Vec3(0.2, 0.2, 3.5)) == 2); // above the top: the top cell (cell_of clamps)
+  CHECK(d.owner(Vec3(0.2, 0.2, -0.1)) == 0);
+  // 7 ranks on 30 layers: 5, 5, 4, 4, 4, 4, 4
+  Sized seven(0, 7);
+  SlabDecomposition d7(seven);
+  d7.setup(g, 0.111);
+  CHECK(d7.end_layer(0) - d7.first_layer(0) == 5);
+  CHECK(d7.end_layer(6) - d7.first_layer(6) == 4);
+  // a slab thinner than the ghost depth, more ranks than layers: refused by name
+  CHECK_THROWS_WITH(d7.setup(g, 0.45), Catch::Contains("thinner than the ghost depth"));
+  Sized many(0, 31);
+  SlabDecomposition d31(many);
+  CHECK_THROWS_WITH(d31.setup(g, 0.01), Catch::Contains("at most one rank per layer"));
+
+  // the riser's ghost depth for the paper's case: h_z/2 + 1.5 L + 3 h_f + σ_z²/h_f
+  RiserConfig c;
+  Riser<SoundModel> r(c);
+  const double hf = 0.1 / 25.0, s2 = hf * hf / 6.0;
+  CHECK(r.ghost_depth() == Approx(0.05 + 1.5 * 0.032 + 3.0 * hf + s2 / hf).epsilon(1e-12));
+  // refused: the open top (swap-removal), and the paper's element pairs on more than one rank
+  RiserConfig open = c;
+  open.circulating = false;
+  Riser<SoundModel> ro(open);
+  Sized one(0, 1);
+  SlabDecomposition d1(one);
+  CHECK_THROWS_WITH(ro.decompose(d1), Catch::Contains("circulating"));
+  RiserConfig paper = c;
+  paper.model = ModelKind::paper;
+  Riser<PaperModel> rp(paper);
+  Sized two(0, 2);
+  SlabDecomposition d2(two);
+  CHECK_THROWS_WITH(rp.decompose(d2), Catch::Contains("element-pair"));
+}
+
+TEST_CASE("slab decomposition: one process decomposed steps bit for bit as undecomposed",
+          "[decomposition]") {
+  RiserConfig c;
+  c.particles = 600;
+  c.inlet_velocity = 6.5;
+  c.feed_layer = 3.0;
+  c.end_time = 0.05;
+  c.quiet = true;
+  c.write_every = 0;
+  c.threads = 1;
+  SingleProcess one;
+  SlabDecomposition d(one);
+  Riser<SoundModel> a(c), b(c);
+  a.decompose(d);
+  a.initialise();
+  b.initialise();
+  for (int k = 1; k <= 50; ++k) {
+    a.step();
+    b.step();
+    if (k % 10 == 0) {
+      INFO("step " << k);
+      CHECK(a.global_state_hash() == b.state_hash());
+    }
+  }
+  CHECK(a.own_cylinders() == 600);
+}
