@@ -113,10 +113,21 @@ if(MATCHSTICK_WITH_MPI)
     set(matchstick_mpi_flags --oversubscribe)
   endif()
   set(matchstick_mpi_env "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_MCA_mpi_yield_when_idle=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  set(matchstick_mpi_quick)
+  if(MATCHSTICK_SKIP_SLOW) # the sanitizer suite: one case and the restart
+    set(matchstick_mpi_quick --quick)
+  endif()
+  if(MATCHSTICK_SANITIZE)
+    # LeakSanitizer reports Open MPI's own allocations at MPI_Finalize (ompi_op_base_op_select,
+    # components dlclose'd by then, so no suppression can name them); ASan's memory errors and
+    # UBSan stay on
+    string(APPEND matchstick_mpi_env ";ASAN_OPTIONS=detect_leaks=0")
+  endif()
   foreach(np 1 2 3)
     add_test(NAME mpi_riser_np${np}
       COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} ${matchstick_mpi_flags}
-              ${MPIEXEC_PREFLAGS} $<TARGET_FILE:mpi_riser_test> ${MPIEXEC_POSTFLAGS})
+              ${MPIEXEC_PREFLAGS} $<TARGET_FILE:mpi_riser_test> ${MPIEXEC_POSTFLAGS}
+              ${matchstick_mpi_quick})
     set_tests_properties(mpi_riser_np${np} PROPERTIES LABELS mpi TIMEOUT 900 PROCESSORS 2
       ENVIRONMENT "${matchstick_mpi_env}")
   endforeach()

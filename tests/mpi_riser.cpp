@@ -14,11 +14,15 @@
 //   d. a checkpoint written by the decomposed run (gathered on rank 0) and continued on another
 //      rank count (a sub-communicator of one rank fewer, at least one) to the serial run's
 //      state;
-//   e. the paper's bed (5 m/s, the cylinders fed at the base): its state hash at 0.2 s.
+//   e. the paper's bed (5 m/s, the cylinders fed at the base): its state hash at 0.2 s;
+//   f. the cylinders fed just below the first slab boundary: a rank with ghosts and no own
+//      cylinder.
 // Exit status 0 when every comparison holds; a differing hash names the case and the step.
+// `--quick` (the sanitizer suite): a. with 2000 cylinders for 0.1 s, and d.
 #include <matchstick/coupling/riser.hpp>
 #include <matchstick/parallel/mpi_communicator.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <optional>
@@ -81,8 +85,8 @@ void compare(const char* name, const RiserConfig& c, parallel::MpiCommunicator& 
 }
 
 /// d: written on every rank of `comm`, continued on a sub-communicator of one rank fewer.
-void restart_on_fewer_ranks(parallel::MpiCommunicator& comm) {
-  const RiserConfig c = base_case(1500, 6.5, 0.2, 3.0);
+void restart_on_fewer_ranks(parallel::MpiCommunicator& comm, bool quick) {
+  const RiserConfig c = base_case(quick ? 800 : 1500, 6.5, quick ? 0.12 : 0.2, 3.0);
   std::string bytes;
   {
     SlabDecomposition dec(comm);
@@ -127,7 +131,16 @@ void restart_on_fewer_ranks(parallel::MpiCommunicator& comm) {
 int main(int argc, char** argv) {
   parallel::MpiSession session(argc, argv);
   parallel::MpiCommunicator comm;
+  const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
   try {
+    if (quick) {
+      compare<SoundModel>("a. 6.5 m/s, fed over the height (quick)", base_case(2000, 6.5, 0.1, 3.0),
+                          comm);
+      restart_on_fewer_ranks(comm, true);
+      int f = failures, all = 0;
+      MPI_Allreduce(&f, &all, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+      return all == 0 ? 0 : 1;
+    }
     compare<SoundModel>("a. 6.5 m/s, fed over the height", base_case(5000, 6.5, 0.3, 3.0), comm);
     RiserConfig w2 = base_case(1500, 5.0, 0.15, 3.0);
     w2.parcel_weight = 2.0;
@@ -153,8 +166,14 @@ int main(int argc, char** argv) {
                     comm.size());
       failures += refused ? 0 : 1;
     }
-    restart_on_fewer_ranks(comm);
+    restart_on_fewer_ranks(comm, false);
     compare<SoundModel>("e. the paper's bed", base_case(5000, 5.0, 0.2, 0.1), comm);
+    // f. the cylinders fed just below the first slab boundary: rank 1 owns none at first and
+    // deposits only its ghosts' exchange into its boundary cells (skipped before: the exchange
+    // was deposited only where a rank owned cylinders)
+    const double first_boundary = 3.0 / comm.size() * 1.0 - 0.05;
+    compare<SoundModel>("f. an empty slab beside a full one",
+                        base_case(2000, 6.5, 0.1, std::min(2.9, first_boundary)), comm);
   } catch (const std::exception& e) {
     std::printf("FAIL: rank %d: %s\n", comm.rank(), e.what());
     std::fflush(stdout);

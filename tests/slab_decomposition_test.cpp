@@ -135,11 +135,17 @@ TEST_CASE("slab decomposition: slabs of whole layers, owners, the ghost depth, r
   SlabDecomposition d31(many);
   CHECK_THROWS_WITH(d31.setup(g, 0.01), Catch::Contains("at most one rank per layer"));
 
-  // the riser's ghost depth for the paper's case: h_z/2 + 1.5 L + 3 h_f + σ_z²/h_f
+  // the riser's ghost depth for the paper's case: h_z + 2 L + 3 h_f + σ_z²/h_f
   RiserConfig c;
   Riser<SoundModel> r(c);
   const double hf = 0.1 / 25.0, s2 = hf * hf / 6.0;
-  CHECK(r.ghost_depth() == Approx(0.05 + 1.5 * 0.032 + 3.0 * hf + s2 / hf).epsilon(1e-12));
+  CHECK(r.ghost_depth() == Approx(0.1 + 2.0 * 0.032 + 3.0 * hf + s2 / hf).epsilon(1e-12));
+  // so 15 ranks on the 30 layers of 0.1 m, not 16 (validate_decomposition, before any work)
+  CHECK_NOTHROW(validate_decomposition(c, 15));
+  CHECK_THROWS_WITH(validate_decomposition(c, 16),
+                    Catch::Contains("thinner than the ghost depth") &&
+                        Catch::Contains("use at most 15 ranks"));
+  CHECK_THROWS_WITH(validate_decomposition(c, 31), Catch::Contains("at most one rank per layer"));
   // refused: the open top (swap-removal), and the paper's element pairs on more than one rank
   RiserConfig open = c;
   open.circulating = false;

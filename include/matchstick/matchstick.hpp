@@ -60,6 +60,7 @@
 #include <matchstick/coupling/riser_checkpoint.hpp>
 #include <matchstick/coupling/riser_config.hpp>
 #include <matchstick/coupling/riser_statistics.hpp>
+#include <matchstick/coupling/slab_decomposition.hpp>
 #include <matchstick/coupling/solids_field.hpp>
 
 // internals shared by the components (namespace detail)

@@ -122,6 +122,54 @@ struct RiserCounters {
   std::uint64_t packing_corrections = 0; ///< cylinder-steps the particle stress acted on
 };
 
+/// The ghost depth D of slab_decomposition.hpp [m]: how far beyond a slab's boundary the
+/// neighbours' cylinders must be present for every cell of the slab to receive, and every ghost
+/// that reaches it to compute, exactly what one process does:
+///   h_z/2 + L/2   a ghost's element reaches a slab cell's exchange through the gas CIC,
+///   + L + R       the fine field that ghost reads is complete (R: the fine deposit's and the
+///                 read-back's reach in z, 3 h_f + σ_z²/h_f with the kernel's diffusion),
+///   + h_z/2 + L/2 the ghost's own displacement within the step before its records (the
+///                 packing correction's Δu Δt): 66 mm at the paper's grid, Δu of 66 m/s in 1 ms.
+/// 0.177 m for the paper's case (so at most 15 ranks on its 30 layers of 0.1 m).
+inline double ghost_depth(const RiserConfig& c) noexcept {
+  double R = 0.0;
+  if (c.solids_field_on()) {
+    const double hf = c.fine_spacing(2), s = c.deposit_kernel()[2];
+    R = 3.0 * hf + s * s / hf;
+  }
+  const double hz = c.riser[2] / static_cast<double>(c.grid[2]);
+  return hz + 2.0 * c.length() + R;
+}
+
+/// What a run of `c` on `ranks` ranks needs (Riser::decompose; io::run_riser checks every case
+/// of a sweep before any work): circulating mode (the open top's swap-removal reorders the
+/// cylinders across slabs), on more than one rank the rod cross-section (the paper's element
+/// pairs of one cylinder collide in the cells of every slab they reach, in one process's cell
+/// order), at most one rank per gas layer, and slabs at least ghost_depth(c) deep. Throws
+/// InputError naming the key, the value and what would do.
+inline void validate_decomposition(const RiserConfig& c, int ranks) {
+  if (!c.circulating)
+    throw InputError("parallel run: circulating = false is not supported with a decomposition "
+                     "(the exits' swap-removal reorders the cylinders across the slabs)");
+  if (ranks > 1 && c.cross_section_choice() != CrossSectionKind::rod)
+    throw InputError("parallel run: cross-section = element-pair (the paper's) is not supported "
+                     "on more than one rank: a cylinder's elements collide in the cells of every "
+                     "slab they reach, in the serial cell order; use cross-section = rod");
+  const long nz = c.grid[2];
+  if (ranks > nz)
+    throw InputError("parallel run: " + std::to_string(ranks) + " ranks for grid z = " +
+                     std::to_string(nz) + " gas-cell layers; at most one rank per layer");
+  const double hz = c.riser[2] / static_cast<double>(nz), D = ghost_depth(c);
+  const double thinnest = static_cast<double>(nz / ranks) * hz;
+  if (ranks > 1 && thinnest < D)
+    throw InputError("parallel run: " + std::to_string(ranks) + " ranks give slabs of " +
+                     std::to_string(nz / ranks) + " gas layers (" + std::to_string(thinnest) +
+                     " m), thinner than the ghost depth " + std::to_string(D) +
+                     " m (h_z + 2 L + the fine field's reach); use at most " +
+                     std::to_string(std::max<long>(1, static_cast<long>(nz / std::ceil(D / hz)))) +
+                     " ranks or finer gas layers");
+}
+
 template <class Model> class Riser : public RiserCheckpoint<Riser<Model>> {
   friend class RiserCheckpoint<Riser<Model>>; // the checkpoint reads and writes the state
 
@@ -276,31 +324,15 @@ public:
   /// (per cylinder: a cell's pairs are its owner's). Throws InputError when a slab is thinner
   /// than the ghost depth.
   void decompose(SlabDecomposition& d) {
-    if (!cfg_.circulating)
-      throw InputError("parallel run: circulating = false is not supported with a "
-                       "decomposition (the exits' swap-removal reorders the cylinders across "
-                       "the slabs)");
-    if (d.ranks() > 1 && cfg_.cross_section_choice() != CrossSectionKind::rod)
-      throw InputError("parallel run: cross-section = element-pair (the paper's) is not "
-                       "supported on more than one rank: a cylinder's elements collide in the "
-                       "cells of every slab they reach, in the serial cell order; use "
-                       "cross-section = rod");
+    validate_decomposition(cfg_, d.ranks());
     d.setup(grid_, ghost_depth());
     dec_ = &d;
     if (P_.size() > 0) own_after_whole_population();
     counters_base_ = counters_;
   }
   const SlabDecomposition* decomposition() const noexcept { return dec_; }
-  /// The ghost depth D of slab_decomposition.hpp [m]: h_z/2 + 1.5 L + R, R the fine field's
-  /// deposit and sample reach in z (two fine layers and the kernel's diffusion, σ²/h + h).
-  double ghost_depth() const noexcept {
-    double R = 0.0;
-    if (cfg_.solids_field_on()) {
-      const double hf = cfg_.fine_spacing(2), s = cfg_.deposit_kernel()[2];
-      R = 3.0 * hf + s * s / hf;
-    }
-    return 0.5 * grid_.spacing().z() + 1.5 * cfg_.length() + R;
-  }
+  /// The ghost depth of slab_decomposition.hpp (ghost_depth(RiserConfig)) [m].
+  double ghost_depth() const noexcept { return coupling::ghost_depth(cfg_); }
   /// The cylinders this rank owns (all of them without a decomposition).
   std::size_t own_cylinders() const noexcept {
     if (!dec_) return P_.size();
@@ -541,7 +573,9 @@ private:
   /// exception carried out and rethrown), each result what it would be in sequence (their
   /// phase times then overlap). The exchange accumulates over the gas step: Δt_gas += Δt.
   void collide_and_deposit(double dt) {
-    const bool coupled = gas_solver_.has_value() && P_.size() > 0;
+    // (ex_, not P_: with a decomposition a rank that owns no cylinder still deposits the records
+    // of its ghosts into its boundary cells)
+    const bool coupled = gas_solver_.has_value() && !ex_.empty();
     matchstick::detail::side_by_side(
         coupled && matchstick::detail::max_threads() > 1,
         [&] { timed(PhaseTimes::collide, [&] { collide(); }); },

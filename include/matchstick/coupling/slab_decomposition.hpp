@@ -28,9 +28,11 @@
 // collisions. The ghost depth is what makes a ghost's own result exact where it is deposited:
 //   D = h_z/2 + L/2   (a ghost's element reaches a slab cell's exchange through the gas CIC)
 //     + L + R         (the fine field that ghost reads is complete: the cylinders whose elements
-//                      reach it, R = the fine deposit's and the sample's reach in z)
-// (Riser::ghost_depth()). Every slab must be at least D deep, so ghosts come from the neighbours
-// alone (checked: an InputError names the ranks, the layers and D).
+//                      reach it, R = the fine deposit's and the read-back's reach in z)
+//     + h_z/2 + L/2   (the ghost's displacement within the step before its exchange records:
+//                      the packing correction's Δu Δt, allowed up to this margin)
+// (coupling::ghost_depth(RiserConfig), riser.hpp). Every slab must be at least D deep, so ghosts
+// come from the neighbours alone (checked: an InputError names the ranks, the layers and D).
 //   Cells outside a rank's slab hold partial sums there; share_cells() replaces them with their
 // owners' values before anything reads them across slabs (the gas sources, the state hash).
 //
@@ -261,8 +263,7 @@ public:
         throw InputError("parallel run: " + std::to_string(P) + " ranks give rank " +
                          std::to_string(r) + " a slab of " + std::to_string(thick) +
                          " m, thinner than the ghost depth " + std::to_string(D) +
-                         " m (h_z/2 + 1.5 L + the fine field's reach); use fewer ranks or "
-                         "finer gas layers");
+                         " m; use fewer ranks or finer gas layers");
     }
   }
   int first_layer(int r) const noexcept { return first_[static_cast<std::size_t>(r)]; }

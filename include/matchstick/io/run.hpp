@@ -425,18 +425,37 @@ void run_riser(coupling::RiserConfig cfg, Choose&& choose,
                coupling::SlabDecomposition* dec = nullptr) {
   const bool root = !dec || dec->is_root();
   namespace fs = std::filesystem;
-  // 1. before any work
-  if (cfg.no_particles) cfg.particles = 0;
-  coupling::validate(cfg);
-  detail::check_output_target(cfg.output);
+  // 1. before any work (with a decomposition every rank checks, and all stop if any refuses:
+  // a rank that stopped alone would leave the others waiting in a collective)
   std::optional<detail::Sweep> sweep;
-  if (!cfg.sweep.empty()) {
-    sweep = detail::parse_sweep(cfg.sweep);
-    if (!cfg.restart.empty()) throw InputError("restart and sweep cannot be combined");
-    for (const auto& v : sweep->values) coupling::validate(detail::sweep_case(cfg, *sweep, v));
+  bool restart = false;
+  std::string payload;
+  {
+    std::string refusal;
+    try {
+      if (cfg.no_particles) cfg.particles = 0;
+      coupling::validate(cfg);
+      detail::check_output_target(cfg.output);
+      if (!cfg.sweep.empty()) {
+        sweep = detail::parse_sweep(cfg.sweep);
+        if (!cfg.restart.empty()) throw InputError("restart and sweep cannot be combined");
+        for (const auto& v : sweep->values) {
+          const coupling::RiserConfig c = detail::sweep_case(cfg, *sweep, v);
+          coupling::validate(c);
+          if (dec) coupling::validate_decomposition(c, dec->ranks());
+        }
+      } else if (dec) {
+        coupling::validate_decomposition(cfg, dec->ranks());
+      }
+      restart = !cfg.restart.empty();
+      if (restart) payload = read_checkpoint_file(cfg.restart);
+    } catch (const InputError& e) {
+      refusal = e.what();
+      if (!dec) throw;
+    }
+    if (dec && dec->communicator().max(refusal.empty() ? 0.0 : 1.0) > 0.0)
+      throw InputError(refusal.empty() ? std::string("another rank refused the input") : refusal);
   }
-  const bool restart = !cfg.restart.empty();
-  const std::string payload = restart ? read_checkpoint_file(cfg.restart) : std::string();
 
   const fs::path dir = cfg.output;
   const fs::path work = cfg.output + ".partial";
