@@ -17,7 +17,8 @@
 // that continues it; exit status 128 + the signal's number (130 SIGINT, 143 SIGTERM).
 // Built with MPI (MATCHSTICK_WITH_MPI), `mpirun -np N riser …` divides the run among N ranks by
 // z-slabs (coupling/slab_decomposition.hpp) with the same results as one process; rank 0 writes
-// every file and prints; a failure after the start on one rank aborts them all (MPI_Abort).
+// every file and prints; a failure after the start on one rank aborts them all (MPI_Abort). Run
+// alone (no launcher's variables in the environment) it does not initialise MPI.
 #include <matchstick/coupling/case_keys.hpp>
 #include <matchstick/coupling/models.hpp>
 #include <matchstick/io/run.hpp>
@@ -163,11 +164,16 @@ int fail(const char* what, const std::exception& e, int status) {
 
 int main(int argc, char** argv) {
 #if defined(MATCHSTICK_WITH_MPI)
-  parallel::MpiSession mpi(argc, argv);
-  parallel::MpiCommunicator comm;
-  is_root = comm.rank() == 0;
+  // under mpirun only: run alone, the program stays one process without MPI at all
+  std::optional<parallel::MpiSession> mpi;
+  std::optional<parallel::MpiCommunicator> comm;
   std::optional<SlabDecomposition> slabs;
-  if (comm.size() > 1) slabs.emplace(comm);
+  if (parallel::MpiSession::launched()) {
+    mpi.emplace(argc, argv);
+    comm.emplace();
+    is_root = comm->rank() == 0;
+    if (comm->size() > 1) slabs.emplace(*comm);
+  }
   SlabDecomposition* dec = slabs ? &*slabs : nullptr;
 #else
   SlabDecomposition* dec = nullptr;
@@ -220,8 +226,8 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     const int status = fail("failed", e, 1);
 #if defined(MATCHSTICK_WITH_MPI)
-    if (comm.size() > 1) { // the other ranks may be waiting in a collective
-      std::fprintf(stderr, "riser: rank %d: %s\n", comm.rank(), e.what());
+    if (comm && comm->size() > 1) { // the other ranks may be waiting in a collective
+      std::fprintf(stderr, "riser: rank %d: %s\n", comm->rank(), e.what());
       MPI_Abort(MPI_COMM_WORLD, status);
     }
 #endif

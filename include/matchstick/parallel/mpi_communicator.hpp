@@ -18,6 +18,7 @@
 #include <mpi.h>
 
 #include <climits>
+#include <cstdlib>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -35,6 +36,15 @@ public:
     MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   }
   ~MpiSession() { MPI_Finalize(); }
+  /// Whether this process was started by an MPI launcher (mpirun/mpiexec of Open MPI or MPICH,
+  /// or srun): the variables they set for their processes. A program started alone skips
+  /// MPI_Init: Open MPI's singleton start forks a daemon (orted) at every run, about a second.
+  static bool launched() noexcept {
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE",
+                          "MPI_LOCALNRANKS", "MV2_COMM_WORLD_SIZE"})
+      if (std::getenv(v)) return true;
+    return false;
+  }
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
 };
