@@ -288,7 +288,7 @@ public:
   void add_ghosts(ParticleArrays a) {
     const int P = ranks();
     if (P == 1) return;
-    std::vector<std::vector<char>> send(static_cast<std::size_t>(P)), recv;
+    std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
     const double z_lo = first_layer(rank()) * hz_, z_hi = end_layer(rank()) * hz_;
     for (std::size_t n = 0; n < a.P.size(); ++n) {
       if (a.ghost[n]) continue;
@@ -298,13 +298,7 @@ public:
       if (rank() < P - 1 && z >= z_hi - depth_)
         append_bytes(send[static_cast<std::size_t>(rank() + 1)], pack_cylinder(a, n));
     }
-    comm_->exchange(send, recv);
-    std::vector<CylinderRecord> in;
-    for (const auto& b : recv) {
-      const auto v = from_bytes<CylinderRecord>(b);
-      in.insert(in.end(), v.begin(), v.end());
-    }
-    merge_by_key(a, in, 1);
+    send_and_merge(a, send, 1);
   }
 
   /// Drops the ghost copies.
@@ -317,7 +311,7 @@ public:
   void migrate(ParticleArrays a) {
     const int P = ranks();
     if (P == 1) return;
-    std::vector<std::vector<char>> send(static_cast<std::size_t>(P)), recv;
+    std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
     std::vector<std::uint8_t> leaving(a.P.size(), 0);
     for (std::size_t n = 0; n < a.P.size(); ++n) {
       const int o = owner(a.P.x_w[n]);
@@ -326,13 +320,7 @@ public:
       leaving[n] = 1;
     }
     compact(a, [&](std::size_t n) { return leaving[n] == 0; });
-    comm_->exchange(send, recv);
-    std::vector<CylinderRecord> in;
-    for (const auto& b : recv) {
-      const auto v = from_bytes<CylinderRecord>(b);
-      in.insert(in.end(), v.begin(), v.end());
-    }
-    merge_by_key(a, in, 0);
+    send_and_merge(a, send, 0);
   }
 
   /// Per-cell arrays: the owners' layers copied to every rank (the others' values replaced).
@@ -366,6 +354,19 @@ public:
   }
 
 private:
+  /// The all-to-all of `send`, and every record received merged by key, flagged `ghost`.
+  void send_and_merge(ParticleArrays& a, const std::vector<std::vector<char>>& send,
+                      std::uint8_t ghost) {
+    std::vector<std::vector<char>> recv;
+    comm_->exchange(send, recv);
+    std::vector<CylinderRecord> in;
+    for (const auto& b : recv) {
+      const auto v = from_bytes<CylinderRecord>(b);
+      in.insert(in.end(), v.begin(), v.end());
+    }
+    merge_by_key(a, in, ghost);
+  }
+
   Communicator* comm_;
   StructuredGrid grid_{1, 1, 1, 1.0, 1.0, 1.0};
   int nz_ = 1;
