@@ -33,10 +33,8 @@ public:
   bool compute(const CylinderParticles& P, const StructuredGrid& g) {
     const std::size_t n = P.size();
     keys_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint64_t c = g.cell_index_of(P.x_w[i]);
-      keys_[i] = Key{(c << 32) | P.id[i], static_cast<std::uint32_t>(i)};
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      keys_[i] = Key{sort_key(g, P.x_w[i], P.id[i]), static_cast<std::uint32_t>(i)};
     std::sort(keys_.begin(), keys_.end(), [](const Key& a, const Key& b) { return a.key < b.key; });
     order_.resize(n);
     bool moved = false;
@@ -45,6 +43,12 @@ public:
       moved = moved || order_[k] != k;
     }
     return moved;
+  }
+
+  /// The order a cylinder at x with identity id takes: cell << 32 | id (the decomposition's
+  /// storage key, slab_decomposition.hpp, is the same).
+  static std::uint64_t sort_key(const StructuredGrid& g, const Vec3& x, std::uint32_t id) noexcept {
+    return (static_cast<std::uint64_t>(g.cell_index_of(x)) << 32) | id;
   }
 
   /// New position k ← old order()[k].

@@ -628,7 +628,7 @@ private:
     }
     if (dec_) // the new storage order as every cylinder's key (its sort key)
       for (std::size_t n = 0; n < P_.size(); ++n)
-        key_[n] = (static_cast<std::uint64_t>(g.cell_index_of(P_.x_w[n])) << 32) | P_.id[n];
+        key_[n] = ParticleOrder::sort_key(g, P_.x_w[n], P_.id[n]);
   }
 
   ParticleArrays arrays() noexcept { return {P_, feed_time_, u_seen_, key_, ghost_}; }
@@ -677,8 +677,7 @@ private:
     }
     const std::vector<CylinderRecord> all = dec_->gather(arrays());
     if (!dec_->is_root()) return;
-    CylinderParticles& Q = sample_scratch_;
-    Q = CylinderParticles{};
+    CylinderParticles Q;
     std::vector<double> ft;
     std::vector<Vec3> us;
     std::vector<std::uint64_t> k;
@@ -828,7 +827,6 @@ private:
   std::vector<std::uint8_t> ghost_;        ///< with dec_: 1 for a neighbour's ghost copy
   bool ghosts_in_ = false;                 ///< the ghosts are in P_ (until the collisions)
   RiserCounters counters_base_;            ///< the counters when decompose() was called
-  CylinderParticles sample_scratch_;       ///< the gathered cylinders of a statistics sample
   std::optional<double> max_phi_s_;        ///< every rank's largest φs (in with_global_state)
   bool solids_current_ = false; ///< solids_ holds the full deposit of P_ as it stands (pack())
   Vec3 gas_momentum_ = Vec3::Zero();
