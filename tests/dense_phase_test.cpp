@@ -390,10 +390,12 @@ TEST_CASE("dense phase (i): the gas carries a fluidized bed's weight; the packin
   // (solids_field.hpp, "The reaction"). With it the gas bears about 0.89 of the weight. This
   // bed breathes (it lands on the distributor every few tenths of a second), so a window of 1 s
   // scatters by ±3 % with any change that moves its trajectory (0.89 and 0.92 for two versions
-  // of the same rule); the average is over 3 s. The rest, about a tenth, goes to the walls and the
-  // distributor (the cylinders' momentum budget over 4 s: the gas 0.91, the rest 0.09; 4 % of
-  // them touch the distributor at any time, and the side walls of a riser three cylinder lengths
-  // across bear some by friction; not yet measured apart), so the criterion is 15 %, not 10 %.
+  // of the same rule); the average is over 3 s. The rest, about a tenth, rests on the
+  // distributor (the cylinders' vertical momentum budget over 4 s: the gas 0.906, the
+  // distributor's collisions 0.077 and the packing correction's share at the floor 0.022, the side
+  // walls 0.003; 4 % of the cylinders touch the distributor at any time: the bed lands on it as it
+  // breathes, and cylinders left below the lifted bed, at half their terminal velocity, fall onto
+  // it; README, "The dense phase" (i)), so the criterion is 15 %, not 10 %.
   constexpr long n = 800;
   constexpr double A_small = 0.01, t_end = 3.6, t_avg = 3.0;
   RiserConfig c = bed_case(3.0, t_end);

@@ -270,7 +270,7 @@ TEST_CASE("packing correction with the reaction: the momentum a cylinder loses g
   // the cylinders in their cells), and the slab under them is pushed down
   for (std::size_t n = 700; n < 703; ++n) {
     CHECK(kept.u_w[n].z() > -1.0 + 0.5 * (lost.u_w[n].z() + 1.0));
-    CHECK(kept.u_w[n].z() <= lost.u_w[n].z());
+    CHECK(kept.u_w[n].z() == Approx(lost.u_w[n].z()).margin(0.05 * (lost.u_w[n].z() + 1.0)));
   }
   double slab_z = 0.0;
   for (std::size_t n = 0; n < 700; ++n) slab_z += kept.mass[n].m * kept.u_w[n].z();
@@ -316,11 +316,12 @@ TEST_CASE("packing correction with the reaction: the reaction goes to the packin
           "[solids_field]") {
   // the packed slab at rest (0.10 < z < 0.12), a loose layer at rest on it (60 cylinders at
   // z = 0.123) and three probes among them falling into the slab. The fine layers are 4 mm:
-  // an element at 0.123 has CIC weight 3/4 on layer 30 (centre 0.122) and 1/4 on layer 31; one
-  // fine cell on, down, that is 3/4 on layer 29 and 1/4 on layer 30. Layer 29 holds only the
-  // slab's cylinders, so the slab takes at least 3/4 of the probes' reaction and the loose layer
-  // at most 1/4 (given to the probes' own cells, the loose layer took the most of it, and the
-  // slab only what its top spills into layer 30)
+  // an element at 0.123 has CIC weight 3/4 on layer 30 (centre 0.122) and 1/4 on layer 31, so
+  // its nearest cell is in layer 30, and one fine cell on, down, is layer 29. Only the slab's
+  // elements (z < 0.122) have CIC weight there, so the slab takes all of the probes' reaction and
+  // the loose layer none. (Given to the probes' own cells, the loose layer took the most of it,
+  // the slab 18 %; given to their CIC cells moved one on, 3/4 on layer 29 and 1/4 on layer 30,
+  // the slab took 81 %.)
   HarrisCrightonStress stress;
   threads_test::ThreadsGuard guard;
   threads_test::set_threads(1);
@@ -357,9 +358,106 @@ TEST_CASE("packing correction with the reaction: the reaction goes to the packin
                    << ", the probes (their change and their share) " << probes);
   REQUIRE(J < 0.0); // downwards: the probes were stopped
   CHECK(slab + loose + probes == Approx(0.0).margin(1e-12 * std::fabs(J)));
-  CHECK(slab <= 0.75 * J);
-  CHECK(loose >= 0.25 * J);
-  CHECK(loose < 0.0);
+  CHECK(slab == Approx(J).epsilon(1e-9));
+  CHECK(loose == 0.0);
+}
+
+TEST_CASE("packing correction with the reaction: sideways, the reaction goes to the packing "
+          "along x",
+          "[solids_field]") {
+  // a packed block at rest in 0.25 < x < 0.30 (fine columns 10 and 11, 25 mm wide), 0.2 < y <
+  // 0.3, 0.10 < z < 0.12, and probes just left of it (x = 0.245, column 9, whose nearest cell is
+  // column 9: its centre is 0.2375) moving +x into it, slowly down. The correction's largest
+  // component is along x, so their reaction goes one column on, +x, to column 10: the block's. The
+  // block takes all of it (+x), and the x momentum is conserved
+  HarrisCrightonStress stress;
+  threads_test::ThreadsGuard guard;
+  threads_test::set_threads(1);
+  const double dt = 1e-3, e = 0.5;
+  CylinderParticles P;
+  RandomStream rng(11, 12, 0);
+  std::uint32_t id = 0;
+  while (P.size() < 500)
+    add_cylinder(P, Vec3(rng.uniform(0.252, 0.3), rng.uniform(0.2, 0.3), rng.uniform(0.1, 0.12)),
+                 Vec3::Zero(), id++);
+  const std::size_t probe0 = P.size();
+  for (const double z : {0.104, 0.11, 0.116})
+    add_cylinder(P, Vec3(0.245, 0.25, z), Vec3(1.0, 0, -0.1), id++);
+  SolidsField f(gas_grid, {4, 4, 25});
+  deposit_cylinders<10>(f, P, SolidsMoments::full, stress);
+  const CylinderParticles before = P;
+  PackingReaction reaction;
+  const PackingStats st =
+      apply_packing_correction<10>(P, 0, P.size(), f, stress, dt, e, 1e-3, nullptr, &reaction);
+  REQUIRE(st.corrected >= 3);
+  // the shares: each cylinder's change less its own correction (reaction.du: no wall is near)
+  Vec3 J = Vec3::Zero(), J_probes = Vec3::Zero(), to_probes = Vec3::Zero(), total = Vec3::Zero();
+  for (std::size_t n = 0; n < P.size(); ++n) {
+    const Vec3 dp = P.mass[n].m * (P.u_w[n] - before.u_w[n]);
+    total += dp;
+    J -= P.mass[n].m * reaction.du[n];
+    if (n >= probe0) {
+      J_probes -= P.mass[n].m * reaction.du[n];
+      to_probes += dp - P.mass[n].m * reaction.du[n];
+    }
+  }
+  INFO("corrected " << st.corrected << "; the reactions " << J.transpose() << ", the probes' "
+                    << J_probes.transpose() << "; shared back to the probes "
+                    << to_probes.transpose() << "; total change " << total.transpose()
+                    << " kg m/s");
+  REQUIRE(J_probes.x() > 0.0); // the probes were pushed back, −x
+  for (std::size_t n = probe0; n < P.size(); ++n)
+    CHECK(std::fabs(reaction.du[n].x()) > std::fabs(reaction.du[n].z()));
+  CHECK(total.norm() <= 1e-12 * J.norm());
+  // the block takes the probes' reaction: they get back less than a tenth of it (they reach 0.3
+  // into column 10; the block's own small corrections, relative to a mean the probes shift,
+  // hand some back the other way)
+  CHECK(std::fabs(to_probes.x()) < 0.1 * J_probes.x());
+}
+
+TEST_CASE("packing correction with the reaction: a target cell that holds nothing gives the "
+          "reaction to the element's own cell",
+          "[solids_field]") {
+  // a thin dense layer: 150 cylinders at rest with 0.118 < z < 0.119, all above fine layer 29's
+  // centre (0.118), so their CIC weights reach layers 29 and 30 only and layer 28 holds nothing.
+  // A probe in it at z = 0.1195 falling: its nearest cell is in layer 29, the cell one on, down,
+  // in layer 28, is empty, so the reaction goes to its own cell in layer 29: to the layer's
+  // cylinders (and a little back to the probe). Nothing is lost (an R_c / V_c over an empty
+  // cell would reach no cylinder)
+  HarrisCrightonStress stress;
+  threads_test::ThreadsGuard guard;
+  threads_test::set_threads(1);
+  const double dt = 1e-3, e = 0.5;
+  CylinderParticles P;
+  RandomStream rng(13, 14, 0);
+  std::uint32_t id = 0;
+  while (P.size() < 150)
+    add_cylinder(P, Vec3(rng.uniform(0.2, 0.3), rng.uniform(0.2, 0.3), rng.uniform(0.118, 0.119)),
+                 Vec3::Zero(), id++);
+  const std::size_t probe = P.size();
+  add_cylinder(P, Vec3(0.25, 0.25, 0.1195), Vec3(0, 0, -1.0), id++);
+  SolidsField f(gas_grid, {4, 4, 25});
+  deposit_cylinders<10>(f, P, SolidsMoments::full, stress);
+  const std::size_t nxy = static_cast<std::size_t>(f.grid().nx() * f.grid().ny());
+  for (std::size_t c = 28 * nxy; c < 29 * nxy; ++c) REQUIRE(f.bare_volume(c) == 0.0);
+  REQUIRE(f.max_phi_s() > stress.params.phi_cp);
+  const CylinderParticles before = P;
+  PackingReaction reaction;
+  const PackingStats st =
+      apply_packing_correction<10>(P, 0, P.size(), f, stress, dt, e, 1e-3, nullptr, &reaction);
+  REQUIRE(st.corrected == 1);
+  Vec3 layer = Vec3::Zero(), total = Vec3::Zero();
+  for (std::size_t n = 0; n < P.size(); ++n) {
+    const Vec3 dp = P.mass[n].m * (P.u_w[n] - before.u_w[n]);
+    total += dp;
+    if (n != probe) layer += dp;
+  }
+  const double J = -P.mass[probe].m * reaction.du[probe].z();
+  INFO("reaction " << J << ", the layer's change " << layer.transpose() << ", total "
+                   << total.transpose() << " kg m/s");
+  REQUIRE(J < 0.0);
+  CHECK(total.norm() <= 1e-12 * std::fabs(J));
+  CHECK(layer.z() < 0.5 * J); // most of it to the layer's cylinders
 }
 
 TEST_CASE("packing correction with the reaction: at the top, the outlet, nothing is lost",

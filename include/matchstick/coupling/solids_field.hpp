@@ -86,9 +86,11 @@
 // 9 %. With the reaction (PackingReaction given), each corrected cylinder's momentum change
 // m Δu goes back, with the opposite sign, to the packing it was stopped by: the cylinders one fine
 // cell on in the direction it was moving. Along the axis a of Δu's largest component, element i
-// deposits −ρ V_i Δu with its own CIC weights moved one fine cell along a, against the sign of
-// Δu_a (the way it moved relative to the packing): R_c' = Σ −w_ic ρ V_i Δu, c' = c ∓ e_a (the
-// whole vector, as a contact's force goes to the one it touches), and every cylinder k receives
+// deposits −ρ V_i Δu into the fine cell one on from its nearest cell c_i (the largest of its CIC
+// weights) along a, against the sign of Δu_a (the way it moved relative to the packing):
+// R_c' += −ρ V_i Δu, c' = c_i ∓ e_a (the whole vector, as a contact's force goes to the one it
+// touches; the nearest cell rather than its eight CIC cells moved: the mean target is the same,
+// one cell on, and the serial deposit an eighth of the work), and every cylinder k receives
 //   Δu_k' = (1/m_k) Σ_i Σ_c w_ic V_i R_c / V_c      (V_c = Σ w V of the same records, bare CIC)
 // so Σ_k m_k Δu_k' = −Σ m Δu exactly (to round-off): the correction becomes a contact force
 // between a cylinder and the ones it presses on, as the stress it limits is. A target cell that
@@ -196,6 +198,8 @@ public:
     run_layers_.reserve(static_cast<std::size_t>(fine_.nz()));
     for (auto& t : touched_) t.reserve(std::min<std::size_t>(n, 1u << 14));
     layer_count_.assign(touched_.size() * static_cast<std::size_t>(fine_.nz()), 0);
+    layer_first_.assign(layer_count_.size(), 0);
+    layer_last_.assign(layer_count_.size(), 0);
     dV_ = fine_.cell_volume();
     for (int a = 0; a < 3; ++a) inv_h_[static_cast<std::size_t>(a)] = 1.0 / fine_.spacing()[a];
   }
@@ -271,8 +275,9 @@ public:
   /// (see the header), then finish(stress) (τ only for SolidsMoments::full). Returns the largest
   /// φs,c. With more than one worker the whole of it is one parallel region: each member clears
   /// its share of the last deposit's cell lists (disjoint), counts its share of the records by
-  /// first layer, one member cuts the bands from the counts (exact integers: the same bands for
-  /// any team), and each member deposits, then finishes, its own bands' cells.
+  /// first layer (and notes each layer's first and last record), one member cuts the bands from
+  /// the counts (exact integers: the same bands for any team), and each member deposits, then
+  /// finishes, its own bands' cells, scanning only the run of records that can reach them.
   template <ParticleStressModel Stress>
   double deposit_records(std::size_t count, SolidsMoments moments, const Stress& stress) {
     const std::size_t nz = static_cast<std::size_t>(fine_.nz());
@@ -303,9 +308,17 @@ public:
       const auto nt = static_cast<std::size_t>(matchstick::detail::num_threads());
       for (std::size_t w = tid; w < touched_.size(); w += nt) clear_list(touched_[w], dirty);
       std::size_t* row = layer_count_.data() + tid * nz;
+      std::size_t* first = layer_first_.data() + tid * nz;
+      std::size_t* last = layer_last_.data() + tid * nz;
       std::fill(row, row + nz, std::size_t{0});
-      for (std::size_t r = count * tid / nt; r < count * (tid + 1) / nt; ++r)
-        ++row[rec_[r].cw.base / nxy];
+      std::fill(first, first + nz, count);
+      std::fill(last, last + nz, std::size_t{0});
+      for (std::size_t r = count * tid / nt; r < count * (tid + 1) / nt; ++r) {
+        const std::size_t k = rec_[r].cw.base / nxy;
+        ++row[k];
+        first[k] = std::min(first[k], r);
+        last[k] = r + 1;
+      }
       MATCHSTICK_OMP(omp barrier)
       MATCHSTICK_OMP(omp single) {
         band[0] = 0;
@@ -319,7 +332,15 @@ public:
       double mine = 0.0;
       for (std::size_t w = tid; w < nb; w += nt)
         if (band[w] < band[w + 1]) {
-          deposit_band(0, count, band[w], band[w + 1], full, touched_[w]);
+          // only the records that can reach the band: first layer in [band[w] − 1, band[w + 1])
+          // (the storage is sorted by the centroids' fine cells, so they are nearly one run)
+          std::size_t r0 = count, r1 = 0;
+          for (std::size_t k = band[w] > 0 ? band[w] - 1 : 0; k < band[w + 1]; ++k)
+            for (std::size_t t = 0; t < nt; ++t) {
+              r0 = std::min(r0, layer_first_[t * nz + k]);
+              r1 = std::max(r1, layer_last_[t * nz + k]);
+            }
+          if (r0 < r1) deposit_band(r0, r1, band[w], band[w + 1], full, touched_[w]);
           if (smooth_after) continue; // τ after the diffusion, below
           mine = std::max(mine, full ? finish_list(touched_[w], stress)
                                      : finish_list(touched_[w], NoParticleStress{}));
@@ -702,8 +723,9 @@ private:
   std::vector<std::uint8_t> touched_flag_;
   std::vector<std::vector<std::uint32_t>> touched_; ///< per deposition worker
   std::vector<std::size_t> layer_count_; ///< records per fine layer, a row per worker (the bands)
-  std::vector<double> phi_part_;         ///< smooth()'s largest φs per worker
-  std::vector<std::uint8_t> layer_held_; ///< smooth(): the layers holding a deposit
+  std::vector<std::size_t> layer_first_, layer_last_; ///< and their first and one-past-last record
+  std::vector<double> phi_part_;                      ///< smooth()'s largest φs per worker
+  std::vector<std::uint8_t> layer_held_;              ///< smooth(): the layers holding a deposit
   std::vector<std::pair<std::size_t, std::size_t>> runs_; ///< smooth(): their runs of layers
   std::vector<std::size_t> layers_;                       ///< smooth(): the held layers
   std::vector<std::size_t> run_layers_;                   ///< smooth(): the runs' layers
@@ -773,6 +795,17 @@ struct PackingReaction {
   }
 };
 
+/// The nearest of a record's CIC cells (the one whose weight is largest along every axis) on a
+/// grid nx cells wide with nxy cells a layer.
+inline std::size_t nearest_cell(const CompactCellWeights& cw, std::size_t nx,
+                                std::size_t nxy) noexcept {
+  std::size_t c = cw.base;
+  if ((cw.steps & 1u) && cw.f[0] > 0.5) c += 1;
+  if ((cw.steps & 2u) && cw.f[1] > 0.5) c += nx;
+  if ((cw.steps & 4u) && cw.f[2] > 0.5) c += nxy;
+  return c;
+}
+
 /// Whether cylinder n (diameter d, length L, axis p) lies within `gap` of the wall at the low
 /// (side < 0) or high end of axis a of the box [0, extent_a]: its half-extent along a is
 /// ½ L |p_a| + ½ d √(1 − p_a²).
@@ -811,61 +844,62 @@ void share_packing_reaction(CylinderParticles& P, std::size_t n0, std::size_t n1
     const long dir = du[a] > 0.0 ? -1 : 1;
     for (int i = 0; i < N; ++i) {
       const SolidsRecord& e = rec[n * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
-      const CellWeights cw = expand(fg, e.cw);
-      const std::size_t b = e.cw.base; // its first cell's index along a:
-      const long base_a = static_cast<long>(a == 0 ? b % nx : a == 1 ? (b / nx) % ny : b / nxy);
-      const Vec3 J = (-rho * e.V) * du; // the element's reaction [kg m/s] (V includes W)
-      const bool steps = (e.cw.steps >> a) & 1u;
-      for (int m = 0; m < 8; ++m) {
-        const double w = cw.w[static_cast<std::size_t>(m)];
-        if (w == 0.0) continue;
-        const long ia = base_a + ((steps && ((m >> a) & 1)) ? 1 : 0) + dir;
-        const std::size_t c0 = cw.cell[static_cast<std::size_t>(m)];
-        std::size_t c = c0;
-        if (ia < 0 || (ia >= fg.n(a) && a < 2)) continue; // beyond a wall: the wall takes it
-        if (ia < fg.n(a)) { // (beyond the top, the outlet: the cell's own cylinders)
-          c = dir > 0 ? c0 + stride[a] : c0 - stride[a];
-          if (!(field.bare_volume(c) > 0.0)) c = c0; // nothing there: the cell's own cylinders
-        }
-        std::uint32_t& k = r.slot[c];
-        if (k == 0) {
-          r.cells.push_back(static_cast<std::uint32_t>(c));
-          if (r.R.size() < r.cells.size()) r.R.push_back(Vec3::Zero());
-          r.R[r.cells.size() - 1] = Vec3::Zero();
-          k = static_cast<std::uint32_t>(r.cells.size());
-        }
-        r.R[k - 1] += w * J;
+      const std::size_t c0 = nearest_cell(e.cw, nx, nxy); // its own cell (it holds V_i: V_c > 0)
+      const long ia = static_cast<long>(a == 0   ? c0 % nx
+                                        : a == 1 ? (c0 / nx) % ny
+                                                 : c0 / nxy) +
+                      dir;                              // the cell on, along a
+      if (ia < 0 || (ia >= fg.n(a) && a < 2)) continue; // beyond a wall: the wall takes it
+      std::size_t c = c0; // (beyond the top, the outlet: the element's own cell)
+      if (ia < fg.n(a)) {
+        c = dir > 0 ? c0 + stride[a] : c0 - stride[a];
+        if (!(field.bare_volume(c) > 0.0)) c = c0; // nothing there: the element's own cell
       }
+      std::uint32_t& k = r.slot[c];
+      if (k == 0) {
+        r.cells.push_back(static_cast<std::uint32_t>(c));
+        if (r.R.size() < r.cells.size()) r.R.push_back(Vec3::Zero());
+        r.R[r.cells.size() - 1] = Vec3::Zero();
+        k = static_cast<std::uint32_t>(r.cells.size());
+      }
+      r.R[k - 1] += (-rho * e.V) * du; // the element's reaction [kg m/s] (V includes W)
     }
   }
   if (r.cells.empty()) return;
   // each flagged cell's reaction per unit of its volume, R_c / V_c (what the shares read)
   for (std::size_t k = 0; k < r.cells.size(); ++k) r.R[k] /= field.bare_volume(r.cells[k]);
   const long ln0 = static_cast<long>(n0), ln1 = static_cast<long>(n1);
-  matchstick::detail::parallel_region([&] {
-    MATCHSTICK_OMP(omp for schedule(static))
-    for (long ln = ln0; ln < ln1; ++ln) {
-      const auto n = static_cast<std::size_t>(ln);
-      Vec3 J = Vec3::Zero();
-      double V_n = 0.0;
-      for (int i = 0; i < N; ++i) {
-        const SolidsRecord& e = rec[n * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
-        V_n += e.V;
-        const CellWeights cw = expand(fg, e.cw);
-        for (int m = 0; m < 8; ++m) {
-          const auto c = cw.cell[static_cast<std::size_t>(m)];
-          const double w = cw.w[static_cast<std::size_t>(m)];
-          const std::uint32_t k = r.slot[c];
-          if (k == 0 || w == 0.0) continue;
-          J += (w * e.V) * r.R[k - 1];
-        }
+  const auto share = [&](long ln) {
+    const auto n = static_cast<std::size_t>(ln);
+    Vec3 J = Vec3::Zero();
+    double V_n = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const SolidsRecord& e = rec[n * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
+      V_n += e.V;
+      const CellWeights cw = expand(fg, e.cw);
+      for (int m = 0; m < 8; ++m) {
+        const auto c = cw.cell[static_cast<std::size_t>(m)];
+        const double w = cw.w[static_cast<std::size_t>(m)];
+        const std::uint32_t k = r.slot[c];
+        if (k == 0 || w == 0.0) continue;
+        J += (w * e.V) * r.R[k - 1];
       }
-      if (J.x() == 0.0 && J.y() == 0.0 && J.z() == 0.0) continue;
-      // the cylinder's mass as its records see it (times the parcel weight, as V)
-      const double m = P.mass[n].m * V_n / (0.25 * pi * P.d[n] * P.d[n] * P.L[n]);
-      const Vec3 dv = J / m;
-      P.u_w[n] += dv;
-      P.x_w[n] += dt * dv;
+    }
+    if (J.x() == 0.0 && J.y() == 0.0 && J.z() == 0.0) return;
+    // the cylinder's mass as its records see it (times the parcel weight, as V)
+    const double m = P.mass[n].m * V_n / (0.25 * pi * P.d[n] * P.d[n] * P.L[n]);
+    const Vec3 dv = J / m;
+    P.u_w[n] += dv;
+    P.x_w[n] += dt * dv;
+  };
+  matchstick::detail::parallel_region([&] {
+    // dynamic, as the correction: the receivers are the bed's cylinders, contiguous in the
+    // cell-sorted storage (one thread: a plain loop, no work share to allocate)
+    if (matchstick::detail::num_threads() > 1) {
+      MATCHSTICK_OMP(omp for schedule(dynamic, 64))
+      for (long ln = ln0; ln < ln1; ++ln) share(ln);
+    } else {
+      for (long ln = ln0; ln < ln1; ++ln) share(ln);
     }
   });
   for (const std::uint32_t c : r.cells) r.slot[c] = 0;
