@@ -179,6 +179,41 @@ std::uint32_t packed_slab(CylinderParticles& P) {
                  Vec3::Zero(), id++);
   return id;
 }
+
+/// `count` cylinders at rest, uniformly at random in the box [lo, hi] (stream `seed`), ids from
+/// `id`; returns the next id.
+std::uint32_t add_at_rest(CylinderParticles& P, std::size_t count, const Vec3& lo, const Vec3& hi,
+                          std::uint64_t seed, std::uint32_t id) {
+  RandomStream rng(seed, seed + 1, 0);
+  for (const std::size_t end = P.size() + count; P.size() < end;)
+    add_cylinder(
+        P,
+        Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z())),
+        Vec3::Zero(), id++);
+  return id;
+}
+
+/// One packing correction of all of P with the reaction (dt 1 ms, e 0.5), on one thread, from a
+/// fresh deposit on the paper's grid refined 4 × 4 × 25: the cylinders before it, the
+/// correction's counters and its reaction workspace (reaction.du: each corrected cylinder's
+/// change).
+struct CorrectedWithReaction {
+  CylinderParticles before;
+  SolidsField field{gas_grid, {4, 4, 25}};
+  PackingReaction reaction;
+  PackingStats st;
+};
+CorrectedWithReaction correct_with_reaction(CylinderParticles& P) {
+  const HarrisCrightonStress stress;
+  threads_test::ThreadsGuard guard;
+  threads_test::set_threads(1);
+  CorrectedWithReaction out;
+  deposit_cylinders<10>(out.field, P, SolidsMoments::full, stress);
+  out.before = P;
+  out.st = apply_packing_correction<10>(P, 0, P.size(), out.field, stress, 1e-3, 0.5, 1e-3, nullptr,
+                                        &out.reaction);
+  return out;
+}
 } // namespace
 
 TEST_CASE("packing correction: isolated, entering and leaving a packed bed", "[solids_field]") {
@@ -368,51 +403,39 @@ TEST_CASE("packing correction with the reaction: sideways, the reaction goes to 
   // a packed block at rest in 0.25 < x < 0.30 (fine columns 10 and 11, 25 mm wide), 0.2 < y <
   // 0.3, 0.10 < z < 0.12, and probes just left of it (x = 0.245, column 9, whose nearest cell is
   // column 9: its centre is 0.2375) moving +x into it, slowly down. The correction's largest
-  // component is along x, so their reaction goes one column on, +x, to column 10: the block's. The
-  // block takes all of it (+x), and the x momentum is conserved
-  HarrisCrightonStress stress;
-  threads_test::ThreadsGuard guard;
-  threads_test::set_threads(1);
-  const double dt = 1e-3, e = 0.5;
+  // component is along x, so their reaction goes one column on, +x, to column 10: the block's
+  // (with the axis taken as z it goes one layer down in column 9, where the probes hold more of
+  // the volume: they got 13 % of it back, against 0.2 % along x). The x momentum is conserved
   CylinderParticles P;
-  RandomStream rng(11, 12, 0);
-  std::uint32_t id = 0;
-  while (P.size() < 500)
-    add_cylinder(P, Vec3(rng.uniform(0.252, 0.3), rng.uniform(0.2, 0.3), rng.uniform(0.1, 0.12)),
-                 Vec3::Zero(), id++);
+  std::uint32_t id = add_at_rest(P, 500, Vec3(0.252, 0.2, 0.1), Vec3(0.3, 0.3, 0.12), 11, 0);
   const std::size_t probe0 = P.size();
   for (const double z : {0.104, 0.11, 0.116})
     add_cylinder(P, Vec3(0.245, 0.25, z), Vec3(1.0, 0, -0.1), id++);
-  SolidsField f(gas_grid, {4, 4, 25});
-  deposit_cylinders<10>(f, P, SolidsMoments::full, stress);
-  const CylinderParticles before = P;
-  PackingReaction reaction;
-  const PackingStats st =
-      apply_packing_correction<10>(P, 0, P.size(), f, stress, dt, e, 1e-3, nullptr, &reaction);
-  REQUIRE(st.corrected >= 3);
+  const CorrectedWithReaction r = correct_with_reaction(P);
+  REQUIRE(r.st.corrected >= 3);
   // the shares: each cylinder's change less its own correction (reaction.du: no wall is near)
   Vec3 J = Vec3::Zero(), J_probes = Vec3::Zero(), to_probes = Vec3::Zero(), total = Vec3::Zero();
   for (std::size_t n = 0; n < P.size(); ++n) {
-    const Vec3 dp = P.mass[n].m * (P.u_w[n] - before.u_w[n]);
+    const Vec3 dp = P.mass[n].m * (P.u_w[n] - r.before.u_w[n]);
     total += dp;
-    J -= P.mass[n].m * reaction.du[n];
+    J -= P.mass[n].m * r.reaction.du[n];
     if (n >= probe0) {
-      J_probes -= P.mass[n].m * reaction.du[n];
-      to_probes += dp - P.mass[n].m * reaction.du[n];
+      J_probes -= P.mass[n].m * r.reaction.du[n];
+      to_probes += dp - P.mass[n].m * r.reaction.du[n];
     }
   }
-  INFO("corrected " << st.corrected << "; the reactions " << J.transpose() << ", the probes' "
+  INFO("corrected " << r.st.corrected << "; the reactions " << J.transpose() << ", the probes' "
                     << J_probes.transpose() << "; shared back to the probes "
                     << to_probes.transpose() << "; total change " << total.transpose()
                     << " kg m/s");
   REQUIRE(J_probes.x() > 0.0); // the probes were pushed back, −x
   for (std::size_t n = probe0; n < P.size(); ++n)
-    CHECK(std::fabs(reaction.du[n].x()) > std::fabs(reaction.du[n].z()));
+    CHECK(std::fabs(r.reaction.du[n].x()) > std::fabs(r.reaction.du[n].z()));
   CHECK(total.norm() <= 1e-12 * J.norm());
-  // the block takes the probes' reaction: they get back less than a tenth of it (they reach 0.3
-  // into column 10; the block's own small corrections, relative to a mean the probes shift,
-  // hand some back the other way)
-  CHECK(std::fabs(to_probes.x()) < 0.1 * J_probes.x());
+  // the block takes the probes' reaction: they get back less than 5 % of it (they reach 0.3 into
+  // column 10; the block's own small corrections, relative to a mean the probes shift, hand some
+  // back the other way)
+  CHECK(std::fabs(to_probes.x()) < 0.05 * J_probes.x());
 }
 
 TEST_CASE("packing correction with the reaction: a target cell that holds nothing gives the "
@@ -424,35 +447,22 @@ TEST_CASE("packing correction with the reaction: a target cell that holds nothin
   // in layer 28, is empty, so the reaction goes to its own cell in layer 29: to the layer's
   // cylinders (and a little back to the probe). Nothing is lost (an R_c / V_c over an empty
   // cell would reach no cylinder)
-  HarrisCrightonStress stress;
-  threads_test::ThreadsGuard guard;
-  threads_test::set_threads(1);
-  const double dt = 1e-3, e = 0.5;
   CylinderParticles P;
-  RandomStream rng(13, 14, 0);
-  std::uint32_t id = 0;
-  while (P.size() < 150)
-    add_cylinder(P, Vec3(rng.uniform(0.2, 0.3), rng.uniform(0.2, 0.3), rng.uniform(0.118, 0.119)),
-                 Vec3::Zero(), id++);
+  std::uint32_t id = add_at_rest(P, 150, Vec3(0.2, 0.2, 0.118), Vec3(0.3, 0.3, 0.119), 13, 0);
   const std::size_t probe = P.size();
   add_cylinder(P, Vec3(0.25, 0.25, 0.1195), Vec3(0, 0, -1.0), id++);
-  SolidsField f(gas_grid, {4, 4, 25});
-  deposit_cylinders<10>(f, P, SolidsMoments::full, stress);
-  const std::size_t nxy = static_cast<std::size_t>(f.grid().nx() * f.grid().ny());
-  for (std::size_t c = 28 * nxy; c < 29 * nxy; ++c) REQUIRE(f.bare_volume(c) == 0.0);
-  REQUIRE(f.max_phi_s() > stress.params.phi_cp);
-  const CylinderParticles before = P;
-  PackingReaction reaction;
-  const PackingStats st =
-      apply_packing_correction<10>(P, 0, P.size(), f, stress, dt, e, 1e-3, nullptr, &reaction);
-  REQUIRE(st.corrected == 1);
+  const CorrectedWithReaction r = correct_with_reaction(P);
+  const std::size_t nxy = static_cast<std::size_t>(r.field.grid().nx() * r.field.grid().ny());
+  for (std::size_t c = 28 * nxy; c < 29 * nxy; ++c) REQUIRE(r.field.bare_volume(c) == 0.0);
+  REQUIRE(r.field.max_phi_s() > HarrisCrightonStress{}.params.phi_cp);
+  REQUIRE(r.st.corrected == 1);
   Vec3 layer = Vec3::Zero(), total = Vec3::Zero();
   for (std::size_t n = 0; n < P.size(); ++n) {
-    const Vec3 dp = P.mass[n].m * (P.u_w[n] - before.u_w[n]);
+    const Vec3 dp = P.mass[n].m * (P.u_w[n] - r.before.u_w[n]);
     total += dp;
     if (n != probe) layer += dp;
   }
-  const double J = -P.mass[probe].m * reaction.du[probe].z();
+  const double J = -P.mass[probe].m * r.reaction.du[probe].z();
   INFO("reaction " << J << ", the layer's change " << layer.transpose() << ", total "
                    << total.transpose() << " kg m/s");
   REQUIRE(J < 0.0);
