@@ -245,13 +245,14 @@ def fig_regime(d, out):
     x = [float(r["value"]) for r in rows]
     fig, axs = plt.subplots(2, 2, figsize=(9, 6.5), sharex=True)
     ax = axs[0][0]
-    ax.plot(x, [float(r["pressure_drop_Pa"]) for r in rows], "o-", label="pressure drop")
+    ax.plot(x, [float(r["pressure_drop_Pa"]) for r in rows], "o-",
+            label="pressure drop (mean over the statistics instants)")
     ax.plot(x, [float(r["bed_weight_Pa"]) for r in rows], "k--", label="bed weight / area")
     ax.set_ylabel("Pa")
     ax.legend(fontsize=8)
     ax.set_title("pressure drop")
     ax = axs[0][1]
-    ax.plot(x, [float(r["bed_height_m"]) for r in rows], "o-", label="bed height (z90)")
+    ax.plot(x, [float(r["bed_height_m"]) for r in rows], "o-", label="bed height (z90, mean)")
     ax.plot(x, [float(r["packed_height_m"]) for r in rows], "k--", label="packed height")
     ax.set_yscale("log")
     ax.set_ylabel("m")

@@ -337,12 +337,19 @@ TEST_CASE("stats-at samples exactly the steps of its instants, once each, across
   const std::vector<std::int64_t> expected{1, 34, 50, 100};
   Riser<SoundModel> a(c);
   a.initialise();
+  CHECK(std::isnan(a.mean_pressure_drop())); // no instant yet
+  CHECK(std::isnan(a.mean_bed_height()));
   std::vector<std::int64_t> sampled;
   std::string at_50;
+  double dp_sum = 0.0, z90_sum = 0.0; // the bed's figures at the sampled steps, summed here
   for (int s = 0; s < 100; ++s) {
     const auto before = a.orientation().instants();
     a.step();
-    if (a.orientation().instants() != before) sampled.push_back(a.counters().step);
+    if (a.orientation().instants() != before) {
+      sampled.push_back(a.counters().step);
+      dp_sum += a.gas_solver()->pressure_drop();
+      z90_sum += bed_state(a.particles(), a.grid(), c.riser[2]).height_m;
+    }
     CHECK(a.orientation().instants() - before <= 1);
     if (a.counters().step == 50) at_50 = a.checkpoint_bytes(); // just after a sampled step
   }
@@ -350,6 +357,10 @@ TEST_CASE("stats-at samples exactly the steps of its instants, once each, across
   CHECK(a.orientation().instants() == 4);
   CHECK(a.orientation().total(OrientationStatistics::all) == 4 * 60); // circulating: N each
   CHECK(a.statistics_instants() == c.stats_at);
+  // the regime map's figures: the means over exactly those instants
+  CHECK(a.mean_pressure_drop() == dp_sum / 4.0);
+  CHECK(a.mean_bed_height() == z90_sum / 4.0);
+  CHECK(a.mean_pressure_drop() != a.gas_solver()->pressure_drop()); // not the end state's
   // continued from step 50: only the steps after it are sampled, the total is the same bit for bit
   Riser<SoundModel> b(c);
   b.restore(at_50);
@@ -365,6 +376,8 @@ TEST_CASE("stats-at samples exactly the steps of its instants, once each, across
   CHECK(b.state_hash() == a.state_hash());
   CHECK(b.orientation().raw_counts() == a.orientation().raw_counts());
   CHECK(b.orientation().raw_theta_sum() == a.orientation().raw_theta_sum());
+  CHECK(b.mean_pressure_drop() == a.mean_pressure_drop());
+  CHECK(b.mean_bed_height() == a.mean_bed_height());
   // periodic sampling is unchanged: every 0.05 s from stats-from, and no instants listed
   RiserConfig p = small_case(60);
   p.end_time = 0.1;

@@ -316,6 +316,10 @@ TEST_CASE("a sweep runs each value into DIR/KEY=V and writes the sweep table") {
     const double m = 600.0 * 0.25 * 3.141592653589793 * 0.004 * 0.004 * (RT * 0.004);
     CHECK(number(row[2]) == Approx(60 * m * 9.81 / 0.25).epsilon(1e-9));
     CHECK(number(row[3]) > 0.0);
+    // the pressure drop and the bed height are the case's means over its statistics instants
+    const Json bed = parse_json(slurp(dir / ("slenderness=" + row[0]) / "summary.json"))["bed"];
+    CHECK(number(row[1]) == Approx(bed["mean_pressure_drop_Pa"].num).epsilon(1e-12));
+    CHECK(number(row[3]) == Approx(bed["mean_height_m"].num).epsilon(1e-12));
   }
   for (const char* v : {"6", "8"}) {
     double sum = 0;

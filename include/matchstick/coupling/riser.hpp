@@ -75,6 +75,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <type_traits>
 #include <variant>
@@ -466,6 +467,11 @@ public:
   const std::optional<KEpsilonGrid>& gas_solver() const noexcept { return gas_solver_; }
   const OrientationStatistics& orientation() const noexcept { return orientation_; }
   const ExitTimeStatistics& exit_times() const noexcept { return exit_; }
+  /// The gas pressure drop [Pa] and the bed height z90 [m] averaged over the statistics
+  /// instants sampled so far (as many as orientation().instants(); NaN before the first): what a
+  /// regime map plots, where one instant of a breathing bed scatters by ±20 %.
+  double mean_pressure_drop() const noexcept { return over_instants(bed_dp_sum_); }
+  double mean_bed_height() const noexcept { return over_instants(bed_height_sum_); }
   const RiserCounters& counters() const noexcept { return counters_; }
   const PhaseTimes& times() const noexcept { return times_; }
   const CouplingAccumulator& accumulator() const noexcept { return acc_; }
@@ -705,6 +711,7 @@ private:
   void sample_statistics() {
     if (!dec_) {
       orientation_.sample(P_, geo_, time());
+      sample_bed(P_);
       return;
     }
     const std::vector<CylinderRecord> all = dec_->gather(arrays());
@@ -717,6 +724,13 @@ private:
     ParticleArrays a{Q, ft, us, k, gh};
     for (const auto& rec : all) append_cylinder(a, rec, 0);
     orientation_.sample(Q, geo_, time());
+    sample_bed(Q);
+  }
+  /// The pressure drop and the bed height (z90) of a sampled instant, summed (on the root alone
+  /// with a decomposition, as the orientation statistics; the gas is every rank's).
+  void sample_bed(const CylinderParticles& P) {
+    bed_dp_sum_ += gas_solver_ ? gas_solver_->pressure_drop() : 0.0;
+    bed_height_sum_ += bed_state(P, grid_, cfg_.riser[2]).height_m;
   }
 
   /// u'_seen of every cylinder one step on (exact OU, forces/turbulent_dispersion.hpp) with the
@@ -869,6 +883,12 @@ private:
   Vec3 element_momentum_ = Vec3::Zero();
   std::vector<std::int64_t> stats_steps_; ///< the steps of stats_at's instants (empty: periodic)
   OrientationStatistics orientation_;
+  double bed_dp_sum_ = 0.0;     // Σ Δp over the statistics instants [Pa]
+  double bed_height_sum_ = 0.0; // Σ z90 over them [m]
+  double over_instants(double sum) const noexcept {
+    const auto n = orientation_.instants();
+    return n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+  }
   ExitTimeStatistics exit_;
   RiserCounters counters_;
   PhaseTimes times_;

@@ -9,15 +9,17 @@
 // the observable gas fields (v, k, ε, p') instead of the solver's internals, streamed through the
 // hash (no copy of the state is built).
 // Layout (the byte format of checkpoint.hpp: fixed order, doubles as their raw bytes): the magic
-// word "MATCHST5" (MATCHST1, with the gas replay history, MATCHST2, without the adhesive-impulse
-// counter, MATCHST3, without the per-instant orientation counts, and MATCHST4, whose gas field the
-// particles see was computed in another rounding, are refused), the case fingerprint (the case keys
+// word "MATCHST6" (MATCHST1, with the gas replay history, MATCHST2, without the adhesive-impulse
+// counter, MATCHST3, without the per-instant orientation counts, MATCHST4, whose gas field the
+// particles see was computed in another rounding, and MATCHST5, without the bed's sums over the
+// statistics instants, are refused), the case fingerprint (the case keys
 // of case_keys.hpp; a restart of another case is refused), then write_state(): the particles, then
 // visit_fields(): the feed times, the counters (the adhesive impulses included), [the packing
 // corrections, with the particle stress on], [u'_seen and every cell's k, τ_t,sg, with the
 // dispersion on], the coupling accumulators, the gas field the particles see (u_g, φg per cell),
 // the momentum received by the gas and by the elements, the orientation statistics (pooled and per
-// instant) and the exit-time statistics, [the gas solver, with the gas on]. The state hash is
+// instant), the pressure drop and bed height summed over the statistics instants, and the
+// exit-time statistics, [the gas solver, with the gas on]. The state hash is
 // FNV-1a over the same bytes, without the magic word and the fingerprint. A checkpoint written and
 // restored continues bit for bit as the uninterrupted run (tested).
 #pragma once
@@ -46,7 +48,7 @@ public:
   /// Everything the continuation of the run depends on, as bytes.
   std::string checkpoint_bytes() const {
     ByteWriter w;
-    w.put(magic); // "MATCHST5"
+    w.put(magic); // "MATCHST6"
     w.put(case_fingerprint());
     write_state(w, /*for_hash=*/false);
     return w.bytes();
@@ -54,7 +56,7 @@ public:
   /// The same bytes streamed to `out` (64 KB at a time: no copy of the state is built).
   void write_checkpoint(std::ostream& out) const {
     ByteWriter w(out);
-    w.put(magic); // "MATCHST5"
+    w.put(magic); // "MATCHST6"
     w.put(case_fingerprint());
     write_state(w, /*for_hash=*/false);
     w.flush();
@@ -65,13 +67,14 @@ public:
     std::uint64_t m = 0;
     r.get(m);
     if (m == 0x4d41544348535431ull || m == 0x4d41544348535432ull || m == 0x4d41544348535433ull ||
-        m == 0x4d41544348535434ull)
+        m == 0x4d41544348535434ull || m == 0x4d41544348535435ull)
       throw InputError("restart: the checkpoint is of an older format (MATCHST1: the gas replay "
                        "history; MATCHST2: without the adhesive-impulse counter and the "
                        "front_view group; MATCHST3: without the per-instant orientation counts, "
                        "the up_A/up_R groups and the exit times' squares; MATCHST4: written by "
                        "a build whose arithmetic rounds differently, so its gas state no longer "
-                       "gives its gas field); rerun the case to write a new one");
+                       "gives its gas field; MATCHST5: without the bed's sums over the "
+                       "statistics instants); rerun the case to write a new one");
     if (m != magic) throw InputError("restart: not a matchstick checkpoint");
     std::string fp;
     r.get(fp);
@@ -93,10 +96,11 @@ public:
 protected:
   RiserCheckpoint() = default; // only as the base of Riser
 
-  /// "MATCHST4" (1: with the gas replay history; 2: without the adhesive-impulse counter and
+  /// "MATCHST6" (1: with the gas replay history; 2: without the adhesive-impulse counter and
   /// the front_view orientation group; 3: without the per-instant orientation counts and the
-  /// exit times' sums of squares).
-  static constexpr std::uint64_t magic = 0x4d41544348535435ull; // "MATCHST5"
+  /// exit times' sums of squares; 4: another rounding of the gas field; 5: without the bed's
+  /// sums over the statistics instants).
+  static constexpr std::uint64_t magic = 0x4d41544348535436ull; // "MATCHST6"
 
 private:
   const Derived& self() const noexcept { return static_cast<const Derived&>(*this); }
@@ -139,6 +143,8 @@ private:
     f(riser.orientation_.raw_instants());
     f(riser.orientation_.raw_series_times());
     f(riser.orientation_.raw_series_counts());
+    f(riser.bed_dp_sum_);
+    f(riser.bed_height_sum_);
     f(riser.exit_.raw_count());
     f(riser.exit_.raw_sum());
     f(riser.exit_.raw_sum_sq());

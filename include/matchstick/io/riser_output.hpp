@@ -7,7 +7,9 @@
 //                      exited (simulated, and the real cylinders: × parcel-weight),
 //                      collisions (particle, wall), statistics samples (and the
 //                      instants of stats-at sampled), mean folded nutation angle [deg],
-//                      pressure drop [Pa], solids hold-up, state hash
+//                      pressure drop [Pa], solids hold-up, the bed (a snapshot at the
+//                      end, and z90 and the pressure drop averaged over the statistics
+//                      instants), state hash
 //   orientation.csv    group,theta_lo_deg,theta_hi_deg,fraction,samples (15° bins of the folded
 //                      nutation angle; groups all, up, A1–A6, R1–R5, wall_plane, front_view,
 //                      up_A1–up_A6, up_R1–up_R5)
@@ -84,9 +86,9 @@ inline std::string orientation_series_csv(const coupling::OrientationStatistics&
 /// What a sweep's regime map lists of one case (sweep_regime.csv; io/run.hpp).
 struct CaseResult {
   coupling::OrientationStatistics orientation;
-  double pressure_drop_Pa = 0.0;  ///< the gas pressure drop at the end
+  double pressure_drop_Pa = 0.0;  ///< the gas pressure drop, mean over the statistics instants
   double bed_weight_Pa = 0.0;     ///< the inventory's weight per cross-section area
-  double bed_height_m = 0.0;      ///< 90th percentile of the centroid heights
+  double bed_height_m = 0.0;      ///< z90 (90th percentile of the centroid heights), mean over them
   double packed_height_m = 0.0;   ///< W N V_p/(A φ_cp)
   double solids_holdup = 0.0;     ///< real solid volume / riser volume
   double exits_per_s = 0.0;       ///< real cylinders out through the top per simulated second
@@ -97,11 +99,11 @@ template <class Model> CaseResult case_result(const coupling::Riser<Model>& r) {
   CaseResult c;
   const auto& cfg = r.config();
   c.orientation = r.orientation();
-  c.pressure_drop_Pa = r.gas_solver() ? r.gas_solver()->pressure_drop() : 0.0;
+  c.pressure_drop_Pa = r.gas_solver() ? r.mean_pressure_drop() : 0.0;
   double m = 0.0;
   for (const auto& mp : r.particles().mass) m += mp.m;
   c.bed_weight_Pa = cfg.parcel_weight * m * g_standard / (cfg.riser[0] * cfg.riser[1]);
-  c.bed_height_m = coupling::bed_state(r.particles(), r.grid(), cfg.riser[2]).height_m;
+  c.bed_height_m = r.mean_bed_height();
   c.packed_height_m = r.packed_bed_height();
   c.solids_holdup = r.solids_holdup();
   c.exits_per_s =
@@ -303,6 +305,9 @@ std::string summary_json(const RiserT& r, double wall_time_s, bool restarted,
     j.value("granular_temperature_m2_s2", b.granular_temperature);
     j.value("max_phi_s", r.max_phi_s());
     j.value("packing_corrections", n.packing_corrections);
+    // over the statistics instants (statistics_samples of them; null before the first)
+    j.value("mean_height_m", r.mean_bed_height());
+    j.value("mean_pressure_drop_Pa", r.mean_pressure_drop());
     j.end_object();
   }
   j.value("state_hash", fmt::format("{:016x}", r.state_hash()));

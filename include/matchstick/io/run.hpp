@@ -15,9 +15,9 @@
 //  2. DIR.partial/ is made (kept on a restart, so that the frames before it remain);
 //  3. the case runs (a sweep `KEY=V1,V2,...`: each value into DIR.partial/KEY=V/, then
 //     sweep_orientation.csv `value,theta_lo_deg,theta_hi_deg,fraction` of the `up` group,
-//     sweep_regime.csv (riser_output.hpp's CaseResult per value: pressure drop, bed weight per
-//     area, bed height = 90th percentile of z, packed height, hold-up, exits per second, mean
-//     nutation) and sweep_key.txt);
+//     sweep_regime.csv (riser_output.hpp's CaseResult per value: pressure drop and bed height
+//     (90th percentile of z), each the mean over the statistics instants, bed weight per area,
+//     packed height, hold-up, exits per second, mean nutation) and sweep_key.txt);
 //  4. DIR.partial/ is renamed to DIR/ (a previous DIR replaced).
 // An InputError met while running removes DIR.partial/ if this run made it; any other failure
 // leaves it and throws RunFailed, whose message names it.
