@@ -378,6 +378,13 @@ TEST_CASE("stats-at samples exactly the steps of its instants, once each, across
   CHECK(b.orientation().raw_theta_sum() == a.orientation().raw_theta_sum());
   CHECK(b.mean_pressure_drop() == a.mean_pressure_drop());
   CHECK(b.mean_bed_height() == a.mean_bed_height());
+  // a checkpoint of the layout before those sums (magic MATCHST5, its first byte '5' as written
+  // in little-endian order) is refused, naming it
+  REQUIRE(at_50.compare(0, 8, "6TSHCTAM") == 0);
+  std::string old = at_50;
+  old[0] = '5';
+  Riser<SoundModel> o(c);
+  CHECK_THROWS_WITH(o.restore(old), Catch::Contains("MATCHST5"));
   // periodic sampling is unchanged: every 0.05 s from stats-from, and no instants listed
   RiserConfig p = small_case(60);
   p.end_time = 0.1;

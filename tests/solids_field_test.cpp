@@ -7,6 +7,7 @@
 #include "threads_support.hpp"
 
 #include <matchstick/core/random.hpp>
+#include <matchstick/coupling/particle_order.hpp>
 #include <matchstick/coupling/solids_field.hpp>
 
 #include <catch2/catch.hpp>
@@ -68,51 +69,64 @@ TEST_CASE("solids field: volume is conserved onto the fine and the gas cells", "
 TEST_CASE("solids field: the parallel deposition of a population is the serial one, bit for bit",
           "[solids_field]") {
   // 5000 cylinders squeezed into the bottom 0.15 m (a bed: most elements in a few gas cells),
-  // deposited element by element with deposit() and with deposit_cylinders on 1, 2 and 3 threads
+  // deposited element by element with deposit() and with deposit_cylinders on 1, 2 and 3 threads;
+  // in the feed's order and sorted by the centroids' fine cells, as the Riser keeps them (there
+  // each band scans only the short run of records that can reach it)
   threads_test::ThreadsGuard guard;
   const population_support::Population pop = squeezed_bed();
   constexpr int N = 10;
   const HarrisCrightonStress stress{};
-  SolidsField serial(gas_grid, {4, 4, 25});
-  for (std::size_t n = 0; n < pop.P.size(); ++n) {
-    const GaussLegendreCylinder<N> cyl(pop.P.d[n], pop.P.L[n]);
-    const Vec3 p = pop.P.axis(n), w = pop.P.omega_w(n);
-    for (int i = 0; i < N; ++i)
-      serial.deposit(pop.P.x_w[n] + cyl.a(i) * p, cyl.V(i),
-                     cyl.element_velocity(i, pop.P.u_w[n], w, p));
+  CylinderParticles sorted = pop.P;
+  {
+    ParticleOrder order;
+    REQUIRE(order.compute(sorted, SolidsField(gas_grid, {4, 4, 25}).grid()));
+    order.permute(sorted);
   }
-  const double phi_max = serial.finish(stress);
-  CHECK(phi_max > 0.3); // a bed, not a dilute cloud
-  std::vector<double> V_serial;
-  serial.restrict_volume(V_serial);
-  RandomStream rng(5, 0, 0);
-  std::vector<Vec3> probe;
-  for (int m = 0; m < 2000; ++m)
-    probe.emplace_back(rng.uniform(0.0, 0.5), rng.uniform(0.0, 0.5), rng.uniform(0.0, 0.16));
-  for (int threads : {1, 2, 3}) {
-    threads_test::set_threads(threads);
-    SolidsField f(gas_grid, {4, 4, 25});
-    CHECK(deposit_cylinders<N>(f, pop.P, SolidsMoments::full, stress) == phi_max);
-    CHECK(f.touched() == serial.touched());
-    std::size_t differ = 0;
-    for (std::size_t c = 0; c < f.grid().cells(); ++c)
-      differ +=
-          f.cell_volume_of_solid(c) != serial.cell_volume_of_solid(c) || f.tau(c) != serial.tau(c);
-    CHECK(differ == 0);
-    for (const Vec3& x : probe) {
-      const SolidsSample a = f.sample(x), b = serial.sample(x);
-      differ += a.u_mean != b.u_mean || a.grad_tau != b.grad_tau || a.phi_s != b.phi_s;
+  for (const CylinderParticles* P : {&pop.P, static_cast<const CylinderParticles*>(&sorted)}) {
+    CAPTURE(P == &sorted);
+    threads_test::set_threads(1);
+    SolidsField serial(gas_grid, {4, 4, 25});
+    for (std::size_t n = 0; n < P->size(); ++n) {
+      const GaussLegendreCylinder<N> cyl(P->d[n], P->L[n]);
+      const Vec3 p = P->axis(n), w = P->omega_w(n);
+      for (int i = 0; i < N; ++i)
+        serial.deposit(P->x_w[n] + cyl.a(i) * p, cyl.V(i),
+                       cyl.element_velocity(i, P->u_w[n], w, p));
     }
-    CHECK(differ == 0);
-    std::vector<double> V_s;
-    f.restrict_volume(V_s);
-    CHECK(V_s == V_serial);
-    // the volume alone: the same volumes, no velocity moments, no stress
-    CHECK(deposit_cylinders<N>(f, pop.P, SolidsMoments::volume, stress) == phi_max);
-    for (std::size_t c = 0; c < f.grid().cells(); ++c)
-      differ += f.cell_volume_of_solid(c) != serial.cell_volume_of_solid(c) || f.tau(c) != 0.0;
-    for (const Vec3& x : probe) differ += f.sample(x).u_mean != Vec3::Zero();
-    CHECK(differ == 0);
+    const double phi_max = serial.finish(stress);
+    CHECK(phi_max > 0.3); // a bed, not a dilute cloud
+    std::vector<double> V_serial;
+    serial.restrict_volume(V_serial);
+    RandomStream rng(5, 0, 0);
+    std::vector<Vec3> probe;
+    for (int m = 0; m < 2000; ++m)
+      probe.emplace_back(rng.uniform(0.0, 0.5), rng.uniform(0.0, 0.5), rng.uniform(0.0, 0.16));
+    for (int threads : {1, 2, 3}) {
+      CAPTURE(threads);
+      threads_test::set_threads(threads);
+      SolidsField f(gas_grid, {4, 4, 25});
+      CHECK(deposit_cylinders<N>(f, *P, SolidsMoments::full, stress) == phi_max);
+      CHECK(f.touched() == serial.touched());
+      std::size_t differ = 0;
+      for (std::size_t c = 0; c < f.grid().cells(); ++c)
+        differ += f.cell_volume_of_solid(c) != serial.cell_volume_of_solid(c) ||
+                  f.tau(c) != serial.tau(c);
+      CHECK(differ == 0);
+      for (const Vec3& x : probe) {
+        const SolidsSample a = f.sample(x), b = serial.sample(x);
+        differ += a.u_mean != b.u_mean || a.grad_tau != b.grad_tau || a.phi_s != b.phi_s;
+      }
+      CHECK(differ == 0);
+      std::vector<double> V_s;
+      f.restrict_volume(V_s);
+      CHECK(V_s == V_serial);
+      // the volume alone: the same volumes, no velocity moments, no stress
+      CHECK(deposit_cylinders<N>(f, *P, SolidsMoments::volume, stress) == phi_max);
+      for (std::size_t c = 0; c < f.grid().cells(); ++c)
+        differ += f.cell_volume_of_solid(c) != serial.cell_volume_of_solid(c) || f.tau(c) != 0.0;
+      for (const Vec3& x : probe) differ += f.sample(x).u_mean != Vec3::Zero();
+      CHECK(differ == 0);
+    }
   }
 }
 

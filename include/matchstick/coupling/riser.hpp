@@ -706,8 +706,8 @@ private:
     dec_->share_cells(acc_.Kv_dt);
     dec_->share_cells(acc_.V_s);
   }
-  /// The orientation statistics of the step's state (on the root alone with a decomposition:
-  /// every cylinder there, in the serial order).
+  /// The orientation statistics and the bed's pressure drop and z90 of the step's state (on the
+  /// root alone with a decomposition: every cylinder there, in the serial order).
   void sample_statistics() {
     if (!dec_) {
       orientation_.sample(P_, geo_, time());
@@ -730,7 +730,7 @@ private:
   /// with a decomposition, as the orientation statistics; the gas is every rank's).
   void sample_bed(const CylinderParticles& P) {
     bed_dp_sum_ += gas_solver_ ? gas_solver_->pressure_drop() : 0.0;
-    bed_height_sum_ += bed_state(P, grid_, cfg_.riser[2]).height_m;
+    bed_height_sum_ += bed_height_z90(P, bed_z_);
   }
 
   /// u'_seen of every cylinder one step on (exact OU, forces/turbulent_dispersion.hpp) with the
@@ -885,6 +885,7 @@ private:
   OrientationStatistics orientation_;
   double bed_dp_sum_ = 0.0;     // Σ Δp over the statistics instants [Pa]
   double bed_height_sum_ = 0.0; // Σ z90 over them [m]
+  std::vector<double> bed_z_;   // sample_bed's workspace (no state)
   double over_instants(double sum) const noexcept {
     const auto n = orientation_.instants();
     return n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();

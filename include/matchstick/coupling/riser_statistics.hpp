@@ -122,6 +122,19 @@ struct BedState {
   double mean_z = 0.0;               ///< mean centroid height [m]
 };
 
+/// The 90th percentile of the centroid heights of P (BedState::height_m), with `z` as the
+/// workspace (it grows to P.size() once; no allocation after that).
+inline double bed_height_z90(const CylinderParticles& P, std::vector<double>& z) {
+  const std::size_t N = P.size();
+  if (N == 0) return 0.0;
+  z.resize(N);
+  for (std::size_t n = 0; n < N; ++n) z[n] = P.x_w[n].z();
+  const std::size_t k =
+      std::min(N - 1, static_cast<std::size_t>(std::floor(0.9 * static_cast<double>(N))));
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(k), z.end());
+  return z[k];
+}
+
 /// The bed state of P on the grid `cells` (its cells group the cylinders for ū_c).
 template <class Grid> BedState bed_state(const CylinderParticles& P, const Grid& cells, double Lz) {
   BedState b;
@@ -143,10 +156,7 @@ template <class Grid> BedState bed_state(const CylinderParticles& P, const Grid&
   b.on_distributor = static_cast<double>(on) / Nd;
   b.upper_half = static_cast<double>(up) / Nd;
   b.sigma_vz = std::sqrt(std::max(0.0, su2 / Nd - (su / Nd) * (su / Nd)));
-  std::vector<double> zs = z;
-  const std::size_t k = std::min(N - 1, static_cast<std::size_t>(std::floor(0.9 * Nd)));
-  std::nth_element(zs.begin(), zs.begin() + static_cast<std::ptrdiff_t>(k), zs.end());
-  b.height_m = zs[k];
+  b.height_m = bed_height_z90(P, z); // (z is not read after this)
   // granular temperature about the cell means
   std::vector<Vec3> sum(cells.cells(), Vec3::Zero());
   std::vector<std::size_t> count(cells.cells(), 0);

@@ -102,8 +102,8 @@
 // cylinder itself samples (tried first), a landing cylinder's momentum went mostly to its own
 // layer, which kept pressing on the layer below, and the stress torque on cylinders spanning a
 // dense layer over a looser one stood them up on end: the pour stood at φs 0.430 with 42 % of the
-// cylinders tilted more than 20°, against 0.463 and 5 % with the step (5000 RT 8 cylinders, gas
-// off, 1.5 s; 0.450 and 5 % without the reaction). A cylinder can still get back a share of its
+// cylinders tilted more than 20°, against 0.464 and 6 % with the step (5000 RT 8 cylinders, gas
+// off, 1.5 s; 0.449 and 5 % without the reaction). A cylinder can still get back a share of its
 // own reaction (where it reaches into the target cells), so a correction stops it a little less.
 // The reaction's angular momentum is not handed back (the shares change the centroid velocities
 // only). The reaction's deposit runs serially in storage order and the shares in parallel over
@@ -817,8 +817,8 @@ inline bool touches_wall(const Vec3& x, const Vec3& p, double d, double L, int a
 }
 
 /// The reaction's second half (header, "The reaction"), after the corrections of [n0, n1)
-/// stored their shared changes in r.du: each corrected element deposits −m_i Δu with its CIC
-/// weights moved one fine cell along the axis of Δu's largest component, against its sign
+/// stored their shared changes in r.du: each corrected element deposits −m_i Δu into the fine
+/// cell one on from its nearest cell along the axis of Δu's largest component, against its sign
 /// (serially, in storage order: the same sums for any thread count), and every cylinder
 /// receives Σ_i Σ_c w_ic V_i R_c / V_c (V_c the cell's bare volume, the same records' sum), as a
 /// velocity and a displacement within the step. The shares sum to
